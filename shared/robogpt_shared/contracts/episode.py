@@ -1,0 +1,89 @@
+"""Episode state as stored in Redis: a versioned contract shared by the orchestrator and its workers.
+
+Written with `model_dump_json()`, read with `model_validate_json()`. `schema_version` names the
+layout; `revision` counts writes and is the optimistic-concurrency token of the episode store.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from enum import StrEnum
+from typing import Any, Literal
+
+from pydantic import Field
+
+from robogpt_shared.contracts.base import Contract
+from robogpt_shared.contracts.plan import PlanStep
+
+EPISODE_SCHEMA_VERSION = 1
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC)
+
+
+class EpisodeStatus(StrEnum):
+    QUEUED = "queued"
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+    @property
+    def finished(self) -> bool:
+        return self in (EpisodeStatus.SUCCEEDED, EpisodeStatus.FAILED, EpisodeStatus.CANCELLED)
+
+
+class ReplanRecord(Contract):
+    step_index: int = Field(ge=0)
+    target: str
+    replacement: str | None
+    similarity: float
+
+
+class EpisodeMetrics(Contract):
+    """ALFRED's per-episode figures (see services/orchestrator for how they are computed)."""
+
+    success: bool
+    goal_conditions_met: int = Field(ge=0)
+    goal_conditions_total: int = Field(ge=0)
+    steps: int = Field(ge=0)
+    expert_steps: int | None = Field(default=None, ge=0)
+    hlp_correct: bool | None = None
+
+
+class EpisodeFailure(Contract):
+    code: str
+    message: str
+
+
+class EpisodeState(Contract):
+    schema_version: Literal[1] = EPISODE_SCHEMA_VERSION
+    episode_id: str = Field(min_length=1, max_length=128)
+    revision: int = Field(default=0, ge=0)
+    status: EpisodeStatus = EpisodeStatus.QUEUED
+    instruction: str
+    task: dict[str, Any] = Field(default_factory=dict)
+    options: dict[str, Any] = Field(default_factory=dict)
+    plan: list[PlanStep] = Field(default_factory=list)
+    step_index: int = Field(default=0, ge=0)
+    steps_taken: int = Field(default=0, ge=0)
+    failed_actions: int = Field(default=0, ge=0)
+    replans: list[ReplanRecord] = Field(default_factory=list)
+    metrics: EpisodeMetrics | None = None
+    failure: EpisodeFailure | None = None
+    worker: str | None = None
+    created_at: datetime = Field(default_factory=utcnow)
+    updated_at: datetime = Field(default_factory=utcnow)
+
+
+class StepRecord(Contract):
+    """One low-level action the agent took, appended in order."""
+
+    index: int = Field(ge=0)
+    action: str
+    object_id: str | None = None
+    success: bool
+    error_message: str | None = None
+    plan_step: int | None = Field(default=None, ge=0)
+    at: datetime = Field(default_factory=utcnow)
