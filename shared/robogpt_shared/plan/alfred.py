@@ -9,6 +9,8 @@ the record has one, else the expansion of the parameters.
 
 from __future__ import annotations
 
+import io
+import json
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -59,13 +61,9 @@ def record_type(record: Mapping[str, Any]) -> str:
 
 def read_jsonl(path: str | Path) -> Iterator[dict[str, Any]]:
     """Records of a JSONL file, plain or zstandard-compressed (`.zst`)."""
-    import json
-
     path = Path(path)
     if path.suffix == ".zst":
-        import io
-
-        import zstandard
+        import zstandard  # only for compressed files; not a dependency of plain-JSONL readers
 
         with path.open("rb") as raw:
             reader = zstandard.ZstdDecompressor().stream_reader(raw)

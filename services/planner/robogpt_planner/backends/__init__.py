@@ -1,0 +1,1 @@
+"""Interchangeable planner backends behind one Protocol (`base.PlannerBackend`)."""
