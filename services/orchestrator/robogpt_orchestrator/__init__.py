@@ -1,0 +1,3 @@
+"""RoboGPT orchestrator service."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,49 @@
+"""Thin routes of the episodes API."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated
+
+from fastapi import APIRouter, Header, Path, Query, Response
+
+from robogpt_shared.contracts.orchestrator import (
+    CreateEpisodeRequest,
+    CreateEpisodeResponse,
+    EpisodeListResponse,
+    EpisodeResponse,
+)
+from robogpt_orchestrator.service import EpisodeService
+
+EpisodeId = Annotated[str, Path(min_length=1, max_length=128, pattern=r"^[A-Za-z0-9_-]+$")]
+
+
+def build_router(service: EpisodeService) -> APIRouter:
+    router = APIRouter(tags=["episodes"])
+
+    @router.post("/episodes", status_code=202, response_model=CreateEpisodeResponse)
+    async def create_episode(
+        request: CreateEpisodeRequest,
+        response: Response,
+        idempotency_key: Annotated[str | None, Header(min_length=1, max_length=256)] = None,
+    ) -> CreateEpisodeResponse:
+        state, created = await service.create(request, idempotency_key)
+        if not created:
+            response.status_code = 200
+        return CreateEpisodeResponse(episode_id=state.episode_id, status=state.status)
+
+    @router.get("/episodes", response_model=EpisodeListResponse)
+    async def list_episodes(
+        before: datetime | None = None, limit: Annotated[int, Query(ge=1, le=200)] = 50
+    ) -> EpisodeListResponse:
+        return await service.list(before, limit)
+
+    @router.get("/episodes/{episode_id}", response_model=EpisodeResponse)
+    async def get_episode(episode_id: EpisodeId) -> EpisodeResponse:
+        return await service.get(episode_id)
+
+    @router.delete("/episodes/{episode_id}", response_model=EpisodeResponse)
+    async def cancel_episode(episode_id: EpisodeId) -> EpisodeResponse:
+        return await service.cancel(episode_id)
+
+    return router

@@ -1,0 +1,96 @@
+"""The orchestrator's episodes API over TestClient with a real Redis."""
+
+from __future__ import annotations
+
+import uuid
+
+import pytest
+import redis
+from fastapi.testclient import TestClient
+
+from robogpt_orchestrator.main import create_app
+from robogpt_orchestrator.queue import queue_key
+from robogpt_orchestrator.settings import OrchestratorSettings
+
+TASK = {"kind": "alfred", "trajectory": "valid_seen/pick_and_place_simple-Mug-None-SinkBasin-1/trial_T1"}
+
+
+@pytest.fixture
+def prefix() -> str:
+    return f"t{uuid.uuid4().hex[:8]}"
+
+
+@pytest.fixture
+def client(redis_url, prefix):
+    settings = OrchestratorSettings(redis_url=redis_url, redis_prefix=prefix, check_downstream=False)
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
+def test_create_enqueue_get_list_cancel(client, redis_url, prefix):
+    r = client.post("/episodes", json={"instruction": "  Put a mug in the sink. ", "task": TASK})
+    assert r.status_code == 202
+    eid = r.json()["episode_id"]
+    got = client.get(f"/episodes/{eid}").json()
+    assert got["status"] == "queued" and got["instruction"] == "Put a mug in the sink."
+    assert got["options"]["max_steps"] == 1000 and got["current_subgoal"] is None
+    entries = redis.Redis.from_url(redis_url).xrange(queue_key(prefix))
+    assert [e[1][b"episode_id"].decode() for e in entries] == [eid]
+    listed = client.get("/episodes").json()
+    assert [e["episode_id"] for e in listed["episodes"]] == [eid] and listed["next_before"] is None
+    r = client.delete(f"/episodes/{eid}")
+    assert r.status_code == 200 and r.json()["status"] == "cancelled"
+    r = client.delete(f"/episodes/{eid}")
+    assert (r.status_code, r.json()["error"]["code"]) == (409, "episode_finished")
+
+
+def test_idempotency_key_gives_one_episode(client, redis_url, prefix):
+    body = {"instruction": "slice a tomato", "task": TASK}
+    first = client.post("/episodes", json=body, headers={"Idempotency-Key": "k-1"})
+    again = client.post("/episodes", json=body, headers={"Idempotency-Key": "k-1"})
+    assert (first.status_code, again.status_code) == (202, 200)
+    assert first.json()["episode_id"] == again.json()["episode_id"]
+    other = client.post("/episodes", json={**body, "instruction": "other"}, headers={"Idempotency-Key": "k-1"})
+    assert (other.status_code, other.json()["error"]["code"]) == (409, "idempotency_key_reused")
+    assert redis.Redis.from_url(redis_url).xlen(queue_key(prefix)) == 1
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        {"instruction": "   ", "task": TASK},
+        {"instruction": "x" * 2001, "task": TASK},
+        {"instruction": 3, "task": TASK},
+        {"instruction": "a", "task": {"kind": "nope"}},
+        {"instruction": "a", "task": TASK, "options": {"max_steps": 5000}},
+        {"instruction": "a", "task": TASK, "extra": True},
+    ],
+)
+def test_bad_input_is_4xx_and_writes_nothing(client, redis_url, prefix, body):
+    r = client.post("/episodes", json=body)
+    assert r.status_code == 422 and r.json()["error"]["code"] == "invalid_input"
+    assert redis.Redis.from_url(redis_url).xlen(queue_key(prefix)) == 0
+
+
+def test_unknown_episode_and_paging(client):
+    r = client.get("/episodes/does-not-exist")
+    assert (r.status_code, r.json()["error"]["code"]) == (404, "episode_not_found")
+    assert client.get("/episodes/bad%20id").status_code == 422
+    ids = [client.post("/episodes", json={"instruction": f"i{i}", "task": TASK}).json()["episode_id"]
+           for i in range(5)]
+    p1 = client.get("/episodes", params={"limit": 3}).json()
+    p2 = client.get("/episodes", params={"limit": 3, "before": p1["next_before"]}).json()
+    seen = [e["episode_id"] for e in p1["episodes"] + p2["episodes"]]
+    assert sorted(seen) == sorted(ids) and p2["next_before"] is None
+
+
+def test_readyz_checks_redis(redis_url, prefix):
+    settings = OrchestratorSettings(redis_url="redis://127.0.0.1:1/0", redis_prefix=prefix, check_downstream=False)
+    with TestClient(create_app(settings)) as c:
+        r = c.get("/readyz")
+        assert r.status_code == 503 and r.json()["checks"]["redis"] != "ok"
+    settings = OrchestratorSettings(redis_url=redis_url, redis_prefix=prefix, check_downstream=True,
+                                    planner_url="http://127.0.0.1:1")
+    with TestClient(create_app(settings)) as c:
+        checks = c.get("/readyz").json()["checks"]
+        assert checks["redis"] == "ok" and checks["planner"].startswith("unreachable")
