@@ -1,0 +1,188 @@
+"""Start and stop the local stack: an embedded (or given) Redis and the five services on loopback.
+
+State lives in the state folder (`ROBOGPT_HOME`, default `./.robogpt`): `stack.json` (pids, ports,
+URLs), `logs/<service>.log`, and `redis/` (the embedded Redis's data dir, AOF on, so a restart keeps
+episodes). Every child runs in its own session, so `down` can end it and all it started.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import httpx
+
+from robogpt_cli.stack import SERVICES, service_env
+from robogpt_shared.redis_server import EmbeddedRedis, free_port
+
+STATE_FILE = "stack.json"
+
+
+def state_dir() -> Path:
+    return Path(os.environ.get("ROBOGPT_HOME", ".robogpt")).resolve()
+
+
+@dataclass
+class ProcessInfo:
+    name: str
+    pid: int
+    url: str
+    log: str
+
+
+@dataclass
+class StackState:
+    redis_url: str
+    redis_embedded: bool
+    processes: list[ProcessInfo] = field(default_factory=list)
+    started_at: float = field(default_factory=time.time)
+
+    def save(self, home: Path) -> None:
+        (home / STATE_FILE).write_text(json.dumps(asdict(self), indent=2))
+
+    @classmethod
+    def load(cls, home: Path) -> StackState | None:
+        path = home / STATE_FILE
+        if not path.exists():
+            return None
+        raw = json.loads(path.read_text())
+        return cls(
+            redis_url=raw["redis_url"], redis_embedded=raw["redis_embedded"],
+            processes=[ProcessInfo(**p) for p in raw["processes"]], started_at=raw["started_at"],
+        )
+
+    def urls(self) -> dict[str, str]:
+        return {p.name: p.url for p in self.processes if p.name != "redis"}
+
+
+class StackError(RuntimeError):
+    pass
+
+
+def pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:  # a zombie child of ours counts as gone
+        done, _ = os.waitpid(pid, os.WNOHANG)
+        return done == 0
+    except ChildProcessError:
+        return True
+
+
+def stop_process_group(pid: int, timeout: float = 10.0) -> None:
+    try:
+        os.killpg(pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not pid_alive(pid):
+            return
+        time.sleep(0.05)
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
+def choose_ports(base_port: int | None) -> dict[str, int]:
+    """Default ports (orchestrator 8000, planner 8001, ...), `base_port + offset`, or free ports (0)."""
+    if base_port == 0:
+        return {s.name: free_port() for s in SERVICES}
+    offset = 0 if base_port is None else base_port - 8000
+    return {s.name: s.default_port + offset for s in SERVICES}
+
+
+def readiness(url: str, timeout: float = 1.0) -> tuple[bool, dict]:
+    try:
+        r = httpx.get(f"{url}/readyz", timeout=timeout)
+    except httpx.HTTPError as exc:
+        return False, {"error": type(exc).__name__}
+    try:
+        body = r.json()
+    except ValueError:
+        body = {}
+    return r.status_code == 200, body
+
+
+def start_stack(
+    *,
+    home: Path,
+    redis_url: str | None,
+    base_port: int | None = None,
+    timeout: float = 60.0,
+    extra_env: dict[str, str] | None = None,
+    on_ready: Callable[[str, float], None] | None = None,
+) -> StackState:
+    """Start everything and wait until each `/readyz` passes; on failure stop what was started."""
+    home.mkdir(parents=True, exist_ok=True)
+    existing = StackState.load(home)
+    if existing and any(pid_alive(p.pid) for p in existing.processes):
+        raise StackError(f"a stack is already running from {home} (robogpt down first)")
+    (home / "logs").mkdir(exist_ok=True)
+    ports = choose_ports(base_port)
+    state = StackState(redis_url=redis_url or "", redis_embedded=redis_url is None)
+    t0 = time.monotonic()
+    try:
+        if redis_url is None:
+            redis = EmbeddedRedis(data_dir=home / "redis", appendonly=True).start()
+            state.redis_url = redis.url
+            assert redis.process is not None
+            state.processes.append(ProcessInfo("redis", redis.process.pid, redis.url, str(home / "redis" / "redis.log")))
+        hosts = {"_bind": "127.0.0.1", **{s.name: "127.0.0.1" for s in SERVICES}}
+        for spec in SERVICES:
+            env = {**os.environ, **service_env(spec, hosts=hosts, ports=ports, redis_url=state.redis_url),
+                   **(extra_env or {})}
+            log_path = home / "logs" / f"{spec.name}.log"
+            with open(log_path, "ab") as log:
+                proc = subprocess.Popen(
+                    [sys.executable, "-m", "robogpt_shared.kit.serve", spec.name],
+                    stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
+                    start_new_session=True,
+                )
+            state.processes.append(ProcessInfo(spec.name, proc.pid, f"http://127.0.0.1:{ports[spec.name]}", str(log_path)))
+        state.save(home)
+        pending = {p.name: p for p in state.processes if p.name != "redis"}
+        deadline = time.monotonic() + timeout
+        while pending:
+            for name, info in list(pending.items()):
+                if not pid_alive(info.pid):
+                    tail = Path(info.log).read_text(errors="replace")[-1500:]
+                    raise StackError(f"{name} exited during start-up; log tail:\n{tail}")
+                if readiness(info.url, timeout=0.5)[0]:
+                    del pending[name]
+                    if on_ready:
+                        on_ready(name, time.monotonic() - t0)
+            if pending and time.monotonic() > deadline:
+                raise StackError(f"not ready after {timeout:.0f}s: {', '.join(sorted(pending))} (see {home / 'logs'})")
+            if pending:
+                time.sleep(0.2)
+    except BaseException:
+        stop_stack(home, state)
+        raise
+    return state
+
+
+def stop_stack(home: Path, state: StackState | None = None) -> list[str]:
+    """Stop every process of the stack (services first, Redis last); returns the names stopped."""
+    state = state or StackState.load(home)
+    if state is None:
+        return []
+    stopped = []
+    for info in sorted(state.processes, key=lambda p: p.name == "redis"):
+        if pid_alive(info.pid):
+            stop_process_group(info.pid)
+            stopped.append(info.name)
+    (home / STATE_FILE).unlink(missing_ok=True)
+    return stopped

@@ -1,0 +1,16 @@
+"""The `robogpt` command: the one entry point for everything users run."""
+
+from __future__ import annotations
+
+import typer
+
+from robogpt_cli.commands import demo, stack
+
+app = typer.Typer(no_args_is_help=True, add_completion=False, help="RoboGPT: plan, act, re-plan — on a CPU.")
+app.command()(stack.up)
+app.command()(stack.down)
+app.command()(stack.status)
+app.command()(demo.demo)
+
+if __name__ == "__main__":
+    app()

@@ -1,0 +1,61 @@
+"""compose.yaml validates against the compose spec (offline) and matches what `robogpt up` starts."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from robogpt_cli.stack import SERVICES, service_env
+
+ROOT = Path(__file__).resolve().parents[2]
+COMPOSE = yaml.safe_load((ROOT / "compose.yaml").read_text())
+DOCKER_HOSTS = {"_bind": "0.0.0.0", **{s.name: s.name for s in SERVICES}}
+DEFAULT_PORTS = {s.name: s.default_port for s in SERVICES}
+
+
+def test_validates_against_the_compose_spec():
+    checker = Path(sys.executable).with_name("check-jsonschema")
+    result = subprocess.run(
+        [str(checker), "--builtin-schema", "vendor.compose-spec", str(ROOT / "compose.yaml")],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_same_services_as_the_launcher():
+    assert set(COMPOSE["services"]) == {"redis"} | {s.name for s in SERVICES}
+
+
+@pytest.mark.parametrize("spec", SERVICES, ids=lambda s: s.name)
+def test_environment_matches_the_launcher(spec):
+    env = {k: str(v) for k, v in COMPOSE["services"][spec.name]["environment"].items()}
+    expected = service_env(spec, hosts=DOCKER_HOSTS, ports=DEFAULT_PORTS, redis_url="redis://redis:6379/0")
+    assert env == expected
+
+
+@pytest.mark.parametrize("spec", SERVICES, ids=lambda s: s.name)
+def test_healthcheck_and_dependencies(spec):
+    svc = COMPOSE["services"][spec.name]
+    probe = " ".join(svc["healthcheck"]["test"])
+    assert f"127.0.0.1:{spec.default_port}/readyz" in probe
+    assert svc["build"]["target"] == spec.name
+    deps = svc.get("depends_on", {})
+    wanted = set(spec.depends_on) | ({"redis"} if spec.needs_redis else set())
+    assert set(deps) == wanted
+    assert all(d["condition"] == "service_healthy" for d in deps.values())
+
+
+def test_only_the_orchestrator_publishes_a_port():
+    published = {name: svc["ports"] for name, svc in COMPOSE["services"].items() if svc.get("ports")}
+    assert published == {"orchestrator": ["8000:8000"]}
+
+
+def test_dockerfile_has_a_target_per_service_running_the_kit_server():
+    text = (ROOT / "Dockerfile").read_text()
+    for spec in SERVICES:
+        stage = text.split(f"FROM base AS {spec.name}\n", 1)[1].split("FROM ", 1)[0]
+        assert f'"robogpt_shared.kit.serve", "{spec.name}"]' in stage, spec.name
