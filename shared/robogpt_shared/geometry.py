@@ -39,7 +39,8 @@ Image codecs (base64 text for JSON):
                                              16-bit grayscale PNG of instance ids (0..65535); the
                                              id -> object list travels beside it in the contract
     encode_depth(HxW float) / decode_depth(text, shape)            float32 little-endian, metres
-Decoders raise `FrameDecodeError` (a ValueError) for anything that is not the declared image.
+Decoders raise `FrameDecodeError` (a ValueError) for anything that is not the declared image, and
+its subclass `FrameShapeError` when the image is well formed but not of the declared size.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ import base64
 import binascii
 import math
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -113,13 +115,19 @@ def camera_rotation(pose: Pose) -> np.ndarray:
     return np.stack([right, -up, forward], axis=1)
 
 
-def pixel_rays(pose: Pose, camera: Camera = DEFAULT_CAMERA) -> tuple[np.ndarray, np.ndarray]:
-    """World ray origin and per-pixel directions with unit planar depth (dir . forward == 1)."""
+@cache
+def _camera_rays(camera: Camera) -> np.ndarray:
     cols = (np.arange(camera.width) + 0.5 - camera.cx) / camera.fx
     rows = (np.arange(camera.height) + 0.5 - camera.cy) / camera.fy
     xc, yc = np.meshgrid(cols, rows)
-    cam = np.stack([xc, yc, np.ones_like(xc)], axis=-1)
-    return camera_position(pose), cam @ camera_rotation(pose).T
+    rays = np.stack([xc, yc, np.ones_like(xc)], axis=-1)
+    rays.setflags(write=False)
+    return rays
+
+
+def pixel_rays(pose: Pose, camera: Camera = DEFAULT_CAMERA) -> tuple[np.ndarray, np.ndarray]:
+    """World ray origin and per-pixel directions with unit planar depth (dir . forward == 1)."""
+    return camera_position(pose), _camera_rays(camera) @ camera_rotation(pose).T
 
 
 def unproject(depth: np.ndarray, pose: Pose, camera: Camera = DEFAULT_CAMERA) -> np.ndarray:
@@ -149,6 +157,10 @@ def project(points: np.ndarray, pose: Pose, camera: Camera = DEFAULT_CAMERA) -> 
 
 class FrameDecodeError(ValueError):
     """A payload that is not the declared image (bad base64, not a PNG, wrong shape or dtype)."""
+
+
+class FrameShapeError(FrameDecodeError):
+    """A well-formed image whose size is not the declared one."""
 
 
 def _b64decode(text: str) -> bytes:
@@ -181,7 +193,7 @@ def _png_decode(text: str, flags: int) -> np.ndarray:
 
 def _check_shape(actual: tuple[int, ...], expected: tuple[int, int] | None) -> None:
     if expected is not None and actual[:2] != tuple(expected):
-        raise FrameDecodeError(f"image is {actual[0]}x{actual[1]}, declared {expected[0]}x{expected[1]}")
+        raise FrameShapeError(f"image is {actual[0]}x{actual[1]}, declared {expected[0]}x{expected[1]}")
 
 
 def encode_rgb(rgb: np.ndarray) -> str:
@@ -229,5 +241,5 @@ def decode_depth(text: str, shape: tuple[int, int]) -> np.ndarray:
     raw = _b64decode(text)
     height, width = shape
     if len(raw) != height * width * 4:
-        raise FrameDecodeError(f"depth payload is {len(raw)} bytes, declared {height}x{width} float32 needs {height * width * 4}")
+        raise FrameShapeError(f"depth payload is {len(raw)} bytes, declared {height}x{width} float32 needs {height * width * 4}")
     return np.frombuffer(raw, dtype="<f4").reshape(height, width).astype(np.float32)

@@ -1,0 +1,36 @@
+"""`create_app(settings)`: the factory uvicorn runs (`uvicorn --factory robogpt_perception.main:create_app`)."""
+
+from __future__ import annotations
+
+from fastapi import FastAPI
+from redis.asyncio import Redis
+
+from robogpt_shared.kit.app import create_service_app
+from robogpt_shared.kit.health import ReadinessCheck
+
+from robogpt_perception import __version__
+from robogpt_perception.api import build_router
+from robogpt_perception.backends import build_backend
+from robogpt_perception.service import PerceptionService
+from robogpt_perception.settings import PerceptionSettings
+from robogpt_perception.store import RedisMapStore
+
+
+def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
+    settings = settings or PerceptionSettings()
+    redis = Redis.from_url(settings.redis_url)
+    store = RedisMapStore(redis, prefix=settings.key_prefix, ttl_s=settings.map_ttl_s)
+    service = PerceptionService(settings, store, build_backend(settings.backend))
+
+    async def shutdown() -> None:
+        await redis.aclose()
+
+    return create_service_app(
+        name="perception",
+        version=__version__,
+        settings=settings,
+        routers=[build_router(service)],
+        readiness=[ReadinessCheck("redis", store.ping)],
+        shutdown=shutdown,
+        description="Segmentation and depth into the episode's global semantic map (RoboSkill's eyes).",
+    )
