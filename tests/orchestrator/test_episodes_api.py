@@ -94,3 +94,27 @@ def test_readyz_checks_redis(redis_url, prefix):
     with TestClient(create_app(settings)) as c:
         checks = c.get("/readyz").json()["checks"]
         assert checks["redis"] == "ok" and checks["planner"].startswith("unreachable")
+
+
+async def test_typed_client_roundtrip_and_error_mapping(redis_url, prefix):
+    import httpx
+
+    from robogpt_shared.clients.orchestrator import OrchestratorClient
+    from robogpt_shared.contracts.orchestrator import AlfredTask, CreateEpisodeRequest, EpisodeFinished
+    from robogpt_shared.store import EpisodeNotFound
+
+    app = create_app(OrchestratorSettings(redis_url=redis_url, redis_prefix=prefix, check_downstream=False))
+    async with app.router.lifespan_context(app):
+        client = OrchestratorClient("http://orch", transport=httpx.ASGITransport(app=app))
+        req = CreateEpisodeRequest(instruction="put a mug away", task=AlfredTask(trajectory="valid_seen/x/y"))
+        made = await client.create_episode(req, idempotency_key="k")
+        again = await client.create_episode(req, idempotency_key="k")
+        assert made.episode_id == again.episode_id
+        assert (await client.get_episode(made.episode_id)).instruction == "put a mug away"
+        assert [e.episode_id for e in (await client.list_episodes()).episodes] == [made.episode_id]
+        await client.cancel_episode(made.episode_id)
+        with pytest.raises(EpisodeFinished):
+            await client.cancel_episode(made.episode_id)
+        with pytest.raises(EpisodeNotFound):
+            await client.get_episode("missing")
+        await client.aclose()

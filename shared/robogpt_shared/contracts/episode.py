@@ -14,8 +14,24 @@ from pydantic import Field
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.plan import PlanStep
+from robogpt_shared.kit.errors import Conflict, NotFound, ServiceError
 
 EPISODE_SCHEMA_VERSION = 1
+
+
+class EpisodeNotFound(NotFound):
+    code = "episode_not_found"
+
+
+class EpisodeConflict(Conflict):
+    code = "episode_conflict"
+
+
+class StoreSchemaMismatch(ServiceError):
+    """A stored episode that is not of this schema version: reported, never misread."""
+
+    code = "store_schema_mismatch"
+    status = 500
 
 
 def utcnow() -> datetime:

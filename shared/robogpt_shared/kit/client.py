@@ -109,6 +109,9 @@ class ServiceClient:
                 f"{self.service} answered {response.status_code} without an error envelope",
                 detail=response.text[:500],
             )
+        from robogpt_shared.contracts import load_all  # noqa: PLC0415 - contracts import the kit
+
+        load_all()
         cls = error_class_for(code, response.status_code)
         exc = cls(message, detail=detail)
         if exc.code != code:

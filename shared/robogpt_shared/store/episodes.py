@@ -22,23 +22,17 @@ import redis.asyncio as aioredis
 from pydantic import ValidationError
 from redis.exceptions import WatchError
 
-from robogpt_shared.contracts.episode import EPISODE_SCHEMA_VERSION, EpisodeState, StepRecord, utcnow
-from robogpt_shared.kit.errors import Conflict, NotFound, ServiceError
+from robogpt_shared.contracts.episode import (
+    EPISODE_SCHEMA_VERSION,
+    EpisodeConflict,
+    EpisodeNotFound,
+    EpisodeState,
+    StepRecord,
+    StoreSchemaMismatch,
+    utcnow,
+)
 
 DEFAULT_TTL_S = 7 * 24 * 3600
-
-
-class EpisodeNotFound(NotFound):
-    code = "episode_not_found"
-
-
-class EpisodeConflict(Conflict):
-    code = "episode_conflict"
-
-
-class StoreSchemaMismatch(ServiceError):
-    code = "store_schema_mismatch"
-    status = 500
 
 
 Change = Callable[[EpisodeState], EpisodeState | None]
