@@ -1,0 +1,92 @@
+"""The default strategy: the best candidate by sentence-embedding similarity, above a threshold.
+
+similarity(target, candidate) = the highest cosine between a phrase naming the target and a
+phrase naming the candidate (see robogpt_replan.lexicon for the phrases, docs/replan.md for the
+figures behind this choice). Every ontology phrase is embedded once, at start-up; a request whose
+target is an ontology type, or free text seen before, costs no model call.
+"""
+
+from __future__ import annotations
+
+import asyncio
+
+import numpy as np
+
+from robogpt_shared.contracts.replan import ModelNotReady, ReplanStrategy
+from robogpt_replan.backends.base import Decision, Query
+from robogpt_replan.embedder import SentenceEmbedder
+from robogpt_replan.lexicon import TypeEntry, load_lexicon, normalize_text
+
+
+class EmbeddingMatcher:
+    name = ReplanStrategy.EMBEDDING
+
+    def __init__(self, embedder: SentenceEmbedder, lexicon: dict[str, TypeEntry] | None = None) -> None:
+        self.embedder = embedder
+        self.lexicon = lexicon if lexicon is not None else load_lexicon()
+        self._ready = False
+        self._views = np.zeros((0, 0), dtype=np.float32)
+        self._target_rows: dict[str, np.ndarray] = {}
+        self._cand_rows: dict[str, np.ndarray] = {}
+        self._gloss = np.zeros((0, 0), dtype=np.float32)
+        self._gloss_row: dict[str, int] = {}
+
+    @property
+    def ready(self) -> bool:
+        return self._ready
+
+    def warm(self) -> None:
+        """Load the model and embed every phrase of every ontology type (blocking, seconds)."""
+        if not self.embedder.loaded:
+            self.embedder.load()
+        phrases = list(dict.fromkeys(p for e in self.lexicon.values() for p in e.candidate_views))
+        index = {p: i for i, p in enumerate(phrases)}
+        self._views = self.embedder.pin(phrases)
+        self._target_rows = {n: np.array([index[p] for p in e.target_views]) for n, e in self.lexicon.items()}
+        self._cand_rows = {n: np.array([index[p] for p in e.candidate_views]) for n, e in self.lexicon.items()}
+        names = list(self.lexicon)
+        self._gloss = self.embedder.pin([f"{e.names[0]}: {e.gloss}" for e in self.lexicon.values()])
+        self._gloss_row = {n: i for i, n in enumerate(names)}
+        self._ready = True
+
+    def target_phrase(self, query: Query) -> str | None:
+        """The free text to embed for this query, or None when the target is an ontology type."""
+        return None if query.target_type else normalize_text(query.target)
+
+    def rank(self, query: Query) -> list[tuple[str, float]]:
+        if not self._ready:
+            raise ModelNotReady("the embedding model is still loading")
+        if not query.candidates:
+            return []
+        phrase = self.target_phrase(query)
+        if phrase is None:
+            a = self._views[self._target_rows[query.target_type]]
+        else:
+            a = self.embedder.encode([phrase])
+        cands = query.candidates
+        rows = [self._cand_rows[c] for c in cands]
+        offsets = np.cumsum([0] + [len(r) for r in rows[:-1]])
+        per_view = (a @ self._views[np.concatenate(rows)].T).max(axis=0)
+        best = np.maximum.reduceat(per_view, offsets)
+        gloss = (a @ self._gloss[[self._gloss_row[c] for c in cands]].T).max(axis=0)
+        scored = []
+        for i, c in enumerate(cands):
+            s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
+            scored.append((s, query.pixels.get(c, 0), float(gloss[i]), c))
+        # equal scores: the better-observed object first, then the closer description
+        scored.sort(key=lambda t: (-t[0], -t[1], -t[2], t[3]))
+        return [(c, s) for s, _, _, c in scored]
+
+    async def ranked(self, query: Query) -> list[tuple[str, float]]:
+        """`rank`, off the event loop when it has to run the model (unseen free text)."""
+        phrase = self.target_phrase(query)
+        if phrase is not None and query.candidates and not self.embedder.cached(phrase):
+            return await asyncio.to_thread(self.rank, query)
+        return self.rank(query)
+
+    async def decide(self, query: Query) -> Decision:
+        ranked = await self.ranked(query)
+        if not ranked:
+            return Decision(replacement=None, similarity=0.0, ranked=[])
+        best, score = ranked[0]
+        return Decision(replacement=best if score >= query.threshold else None, similarity=score, ranked=ranked)

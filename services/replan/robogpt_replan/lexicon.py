@@ -1,0 +1,97 @@
+"""The phrases Re-Plan embeds for each ontology type, read from `data/types.yaml`.
+
+Raw CamelCase names embed poorly ("Table" vs "Desk" is 0.51 with MiniLM), so every type is
+represented by several short phrases, its *views*:
+
+- `names`: the type name split into words ("coffee table") plus its aliases ("couch" for Sofa);
+- `kind`: the class within which things stand in for each other ("table" for Desk and DiningTable);
+- `is_a`: broader categories ("fruit", "seat") that a free-text target may name.
+
+A target that is itself a type is compared through its names and kind only; a free-text target is
+compared as written. A candidate offers its names, kind and is_a. See docs/replan.md for why.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+
+import yaml
+
+from robogpt_shared.ontology import load_ontology
+
+_CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])")
+_ARTICLES = re.compile(r"^(?:a|an|the|some)\s+")
+
+
+def split_name(name: str) -> str:
+    """`"CoffeeTable"` → `"coffee table"`, `"TVStand"` → `"tv stand"`, `"CD"` → `"cd"`."""
+    return " ".join(_CAMEL.sub(" ", name).replace("_", " ").replace("-", " ").lower().split())
+
+
+def normalize_text(text: str) -> str:
+    """A free-text target as it is embedded: CamelCase split, lower case, no leading article."""
+    return _ARTICLES.sub("", split_name(text.strip()))
+
+
+@dataclass(frozen=True, slots=True)
+class TypeEntry:
+    name: str
+    aliases: tuple[str, ...]
+    kind: str
+    is_a: tuple[str, ...]
+    gloss: str
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The split type name first, then the aliases, without repeats."""
+        return tuple(dict.fromkeys((split_name(self.name), *self.aliases)))
+
+    @property
+    def target_views(self) -> tuple[str, ...]:
+        """What this type is called when it is the thing looked for: names and kind."""
+        return tuple(dict.fromkeys((*self.names, self.kind)))
+
+    @property
+    def candidate_views(self) -> tuple[str, ...]:
+        """What a present object of this type can be called: names, kind and broader categories."""
+        return tuple(dict.fromkeys((*self.target_views, *self.is_a)))
+
+
+class LexiconError(ValueError):
+    pass
+
+
+def _phrases(value: object, where: str) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(v, str) and v.strip() for v in value):
+        raise LexiconError(f"{where}: expected a list of non-empty strings")
+    return tuple(normalize_text(v) for v in value)
+
+
+@cache
+def load_lexicon() -> dict[str, TypeEntry]:
+    """Every ontology type's entry; raises LexiconError if the file and the ontology disagree."""
+    raw = yaml.safe_load(resources.files("robogpt_replan").joinpath("data", "types.yaml").read_text())
+    if not isinstance(raw, dict):
+        raise LexiconError("types.yaml: expected a mapping of type name to entry")
+    types = set(load_ontology().objects)
+    missing, extra = types - set(raw), set(raw) - types
+    if missing or extra:
+        raise LexiconError(f"types.yaml disagrees with the ontology: missing {sorted(missing)}, extra {sorted(extra)}")
+    out: dict[str, TypeEntry] = {}
+    for name, entry in raw.items():
+        if not isinstance(entry, dict) or set(entry) != {"aliases", "kind", "is_a", "gloss"}:
+            raise LexiconError(f"{name}: expected exactly the keys aliases, kind, is_a, gloss")
+        kind, gloss = entry["kind"], entry["gloss"]
+        if not (isinstance(kind, str) and kind.strip() and isinstance(gloss, str) and gloss.strip()):
+            raise LexiconError(f"{name}: kind and gloss must be non-empty strings")
+        out[name] = TypeEntry(
+            name=name,
+            aliases=_phrases(entry["aliases"], f"{name}.aliases"),
+            kind=normalize_text(kind),
+            is_a=_phrases(entry["is_a"], f"{name}.is_a"),
+            gloss=gloss.strip(),
+        )
+    return out

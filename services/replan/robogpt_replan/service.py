@@ -1,0 +1,132 @@
+"""Re-Plan's logic (no FastAPI): validate a request, pick the strategy, rewrite the plan."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Sequence
+
+from robogpt_shared.contracts.plan import PlanStep
+from robogpt_shared.contracts.replan import (
+    LLMNotConfigured,
+    ModelNotReady,
+    RankedCandidate,
+    ReplanBatchItem,
+    ReplanBatchRequest,
+    ReplanBatchResponse,
+    ReplanItemError,
+    ReplanRequest,
+    ReplanResponse,
+    ReplanStrategy,
+    UnknownCandidateType,
+)
+from robogpt_shared.kit.errors import ServiceError
+from robogpt_shared.ontology import canonical_type
+from robogpt_replan.backends import Decision, EmbeddingMatcher, LLMStrategy, Query
+
+SLICED = "Sliced"
+
+
+def rewrite_plan(plan: Sequence[PlanStep], target: str, replacement: str) -> tuple[list[PlanStep], list[int]]:
+    """Every step on `target` now acts on `replacement`; so does every step on `<target>Sliced`
+    when `<replacement>Sliced` is a type. Returns the new plan and the indices rewritten."""
+    sliced = canonical_type(replacement + SLICED) if canonical_type(target + SLICED) else None
+    swap = {target: replacement, **({target + SLICED: sliced} if sliced else {})}
+    out, changed = [], []
+    for i, s in enumerate(plan):
+        if s.object in swap:
+            out.append(PlanStep(action=s.action, object=swap[s.object]))
+            changed.append(i)
+        else:
+            out.append(s)
+    return out, changed
+
+
+class ReplanService:
+    def __init__(
+        self,
+        matcher: EmbeddingMatcher,
+        *,
+        threshold: float,
+        strategy: ReplanStrategy = ReplanStrategy.EMBEDDING,
+        llm: LLMStrategy | None = None,
+    ) -> None:
+        self.matcher = matcher
+        self.threshold = threshold
+        self.strategy = strategy
+        self.llm = llm
+
+    async def warmup(self) -> None:
+        """Load the model and cache the ontology embeddings (the app runs this in the background)."""
+        await asyncio.to_thread(self.matcher.warm)
+
+    def ready_check(self) -> None:
+        if not self.matcher.ready:
+            raise ModelNotReady("the embedding model is still loading")
+
+    def query(self, request: ReplanRequest) -> Query:
+        types: dict[str, int] = {}
+        unknown: list[str] = []
+        for c in request.candidates:
+            name = canonical_type(c.object_type)
+            if name is None:
+                unknown.append(c.object_type)
+            else:
+                types[name] = max(types.get(name, 0), c.pixels or 0)
+        if unknown:
+            raise UnknownCandidateType(
+                f"{len(unknown)} candidate(s) name no ontology type", detail={"unknown": unknown[:20]}
+            )
+        return Query(
+            target=request.target,
+            target_type=canonical_type(request.target),
+            candidates=tuple(types),
+            threshold=self.threshold if request.threshold is None else request.threshold,
+            pixels=types,
+        )
+
+    def _backend(self, strategy: ReplanStrategy) -> EmbeddingMatcher | LLMStrategy:
+        if strategy is ReplanStrategy.LLM:
+            if self.llm is None:
+                raise LLMNotConfigured("the llm strategy needs REPLAN_LLM_BASE_URL (and REPLAN_LLM_MODEL)")
+            return self.llm
+        return self.matcher
+
+    async def replan(self, request: ReplanRequest) -> ReplanResponse:
+        start = time.perf_counter()
+        self.ready_check()
+        query = self.query(request)
+        strategy = request.strategy or self.strategy
+        decision: Decision = await self._backend(strategy).decide(query)
+        plan, changed = None, []
+        if request.plan is not None:
+            plan = list(request.plan)
+            if decision.replacement and query.target_type:
+                plan, changed = rewrite_plan(plan, query.target_type, decision.replacement)
+        return ReplanResponse(
+            target=query.target,
+            target_type=query.target_type,
+            replacement=decision.replacement,
+            similarity=decision.similarity,
+            threshold=query.threshold,
+            ranked=[RankedCandidate(object_type=t, similarity=s) for t, s in decision.ranked],
+            plan=plan,
+            replaced_steps=changed,
+            strategy=strategy,
+            latency_ms=round((time.perf_counter() - start) * 1000, 3),
+        )
+
+    async def replan_batch(self, request: ReplanBatchRequest) -> ReplanBatchResponse:
+        start = time.perf_counter()
+        self.ready_check()
+        results = []
+        for item in request.items:
+            try:
+                results.append(ReplanBatchItem(result=await self.replan(item)))
+            except ServiceError as exc:
+                results.append(ReplanBatchItem(error=ReplanItemError(code=exc.code, message=exc.message, status=exc.status)))
+        return ReplanBatchResponse(results=results, latency_ms=round((time.perf_counter() - start) * 1000, 3))
+
+    async def aclose(self) -> None:
+        if self.llm is not None:
+            await self.llm.aclose()

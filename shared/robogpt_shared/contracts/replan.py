@@ -1,0 +1,141 @@
+"""Wire models and errors of the Re-Plan service: `POST /replan`, `POST /replan/batch`.
+
+Re-Plan is called when a subgoal names an object the robot could not find after exploring. It
+compares the target with the confirmed inventory of the semantic map and names the most similar
+confirmed object, or abstains (`replacement: null`) when nothing there is the same kind of thing.
+
+`target` is an ontology type name ("CoffeeTable") or a free-text noun ("couch", "trash can").
+Candidates must be ontology types (case/space-insensitive, normalised like `PlanStep.object`): the
+semantic map only holds such types, and a replacement must be valid in a canonical plan. A candidate
+the ontology does not know is rejected with 422 `unknown_candidate_type`.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+from pydantic import Field, field_validator
+
+from robogpt_shared.contracts.base import Contract
+from robogpt_shared.contracts.plan import PlanStep
+from robogpt_shared.kit.errors import InvalidInput, Unavailable, UpstreamError
+
+MAX_TARGET_CHARS = 200
+MAX_CANDIDATES = 500
+MAX_PLAN_STEPS = 256
+MAX_BATCH = 256
+
+
+class ReplanStrategy(StrEnum):
+    """`embedding`: sentence-embedding similarity (default, no LLM call); `llm`: ask an
+    OpenAI-compatible chat model (off unless the service is configured with an endpoint)."""
+
+    EMBEDDING = "embedding"
+    LLM = "llm"
+
+
+class Candidate(Contract):
+    """One confirmed object of the semantic map; `pixels` (how much of it was seen) breaks ties."""
+
+    object_type: str = Field(..., min_length=1, max_length=MAX_TARGET_CHARS)
+    pixels: int | None = Field(None, ge=0)
+
+
+class ReplanRequest(Contract):
+    target: str = Field(..., min_length=1, max_length=MAX_TARGET_CHARS)
+    candidates: list[Candidate] = Field(..., max_length=MAX_CANDIDATES)
+    plan: list[PlanStep] | None = Field(
+        None, max_length=MAX_PLAN_STEPS, description="returned with the target replaced in every step"
+    )
+    threshold: float | None = Field(
+        None, ge=0.0, le=1.0, description="substitute only at or above this similarity (default: the service's)"
+    )
+    strategy: ReplanStrategy | None = Field(None, description="default: the service's strategy setting")
+
+    @field_validator("target")
+    @classmethod
+    def _target(cls, value: str) -> str:
+        if not value.strip():
+            raise ValueError("target must not be empty or whitespace")
+        return value.strip()
+
+
+class RankedCandidate(Contract):
+    object_type: str
+    similarity: float
+
+
+class ReplanResponse(Contract):
+    """`replacement` is the best candidate when its similarity reaches `threshold`, else null.
+
+    `similarity` is the best candidate's score even when abstaining (0.0 without candidates);
+    `ranked` lists every distinct candidate type, best first. With the `llm` strategy the
+    replacement is the model's choice and `ranked` still holds the embedding scores.
+    `replaced_steps` are the indices of `plan` whose object was rewritten.
+    """
+
+    target: str
+    target_type: str | None = Field(description="the ontology type the target names, if any")
+    replacement: str | None
+    similarity: float
+    threshold: float
+    ranked: list[RankedCandidate]
+    plan: list[PlanStep] | None = None
+    replaced_steps: list[int] = Field(default_factory=list)
+    strategy: ReplanStrategy
+    latency_ms: float
+
+
+class ReplanBatchRequest(Contract):
+    items: list[ReplanRequest] = Field(..., min_length=1, max_length=MAX_BATCH)
+
+
+class ReplanItemError(Contract):
+    """Why one batch item has no result (the same code and message `/replan` would answer with)."""
+
+    code: str
+    message: str
+    status: int
+
+
+class ReplanBatchItem(Contract):
+    """Exactly one of `result` / `error` is set."""
+
+    result: ReplanResponse | None = None
+    error: ReplanItemError | None = None
+
+
+class ReplanBatchResponse(Contract):
+    results: list[ReplanBatchItem]
+    latency_ms: float
+
+
+class UnknownCandidateType(InvalidInput):
+    """A candidate names no ontology type (the semantic map holds only ontology types)."""
+
+    code = "unknown_candidate_type"
+
+
+class ModelNotReady(Unavailable):
+    """The embedding model or the ontology embeddings are not loaded yet (or failed to load)."""
+
+    code = "model_not_ready"
+
+
+class LLMNotConfigured(InvalidInput):
+    """The `llm` strategy was asked for but this deployment has no endpoint (REPLAN_LLM_BASE_URL):
+    a request this server cannot serve as asked, like the planner's `unknown_backend`."""
+
+    code = "llm_not_configured"
+
+
+class LLMUnavailable(Unavailable):
+    """The LLM endpoint could not be reached or timed out."""
+
+    code = "llm_unavailable"
+
+
+class LLMBadResponse(UpstreamError):
+    """The LLM endpoint answered an error status, or an answer that names no listed candidate."""
+
+    code = "llm_bad_response"
