@@ -5,7 +5,10 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated
 
+import json
+
 from fastapi import APIRouter, Header, Path, Query, Response
+from fastapi.responses import StreamingResponse
 
 from robogpt_shared.contracts.orchestrator import (
     CreateEpisodeRequest,
@@ -15,6 +18,7 @@ from robogpt_shared.contracts.orchestrator import (
 )
 from robogpt_orchestrator.service import EpisodeService
 
+FINISHED = {"succeeded", "failed", "cancelled"}
 EpisodeId = Annotated[str, Path(min_length=1, max_length=128, pattern=r"^[A-Za-z0-9_-]+$")]
 
 
@@ -41,6 +45,34 @@ def build_router(service: EpisodeService) -> APIRouter:
     @router.get("/episodes/{episode_id}", response_model=EpisodeResponse)
     async def get_episode(episode_id: EpisodeId) -> EpisodeResponse:
         return await service.get(episode_id)
+
+    @router.get(
+        "/episodes/{episode_id}/events",
+        response_class=StreamingResponse,
+        responses={200: {"content": {"text/event-stream": {}}, "description": "server-sent events"}},
+    )
+    async def episode_events(
+        episode_id: EpisodeId,
+        last_event_id: Annotated[str | None, Header(pattern=r"^\d+-\d+$")] = None,
+    ) -> StreamingResponse:
+        """Progress as server-sent events (`status`, `step`, ...); ends when the episode ends."""
+        await service.get(episode_id)  # 404 before the stream starts
+
+        async def stream():
+            yield ": stream of episode progress\n\n"
+            async for item in service.events(episode_id, after=last_event_id or "0-0"):
+                if item is None:
+                    yield ": keep-alive\n\n"
+                    if (await service.get(episode_id)).status.finished:
+                        return
+                    continue
+                event_id, kind, data = item
+                yield f"id: {event_id}\nevent: {kind}\ndata: {json.dumps(data)}\n\n"
+                if kind == "status" and data.get("status") in FINISHED:
+                    return
+
+        return StreamingResponse(stream(), media_type="text/event-stream",
+                                 headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
 
     @router.delete("/episodes/{episode_id}", response_model=EpisodeResponse)
     async def cancel_episode(episode_id: EpisodeId) -> EpisodeResponse:

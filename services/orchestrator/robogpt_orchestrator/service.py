@@ -18,6 +18,7 @@ from robogpt_shared.contracts.orchestrator import (
     IdempotencyKeyReused,
 )
 from robogpt_shared.store import EpisodeNotFound, EpisodeStore
+from robogpt_orchestrator.events import follow, publish
 from robogpt_orchestrator.queue import queue_key
 
 
@@ -82,4 +83,9 @@ class EpisodeService:
             state.status = EpisodeStatus.CANCELLED
             return state
 
-        return episode_response(await self.store.update(episode_id, mark))
+        state = await self.store.update(episode_id, mark)
+        await publish(self.redis, self.store.prefix, episode_id, "status", {"status": "cancelled"})
+        return episode_response(state)
+
+    def events(self, episode_id: str, *, after: str = "0-0", block_ms: int = 1000):
+        return follow(self.redis, self.store.prefix, episode_id, after=after, block_ms=block_ms)

@@ -89,6 +89,7 @@ class EpisodeState(Contract):
     metrics: EpisodeMetrics | None = None
     failure: EpisodeFailure | None = None
     worker: str | None = None
+    attempt: int = Field(default=0, ge=0, description="how many times a worker started it (fencing token)")
     created_at: datetime = Field(default_factory=utcnow)
     updated_at: datetime = Field(default_factory=utcnow)
 
