@@ -29,7 +29,8 @@ API (kept small and stable):
     pixel_rays(pose, camera) -> (origin (3,), dirs (H, W, 3))
                                              world rays through pixel centres, scaled so that
                                              origin + depth * dir is the point at planar depth
-    unproject(depth, pose, camera) -> (H, W, 3) world points (NaN where no reading)
+    unproject(depth, pose, camera) -> (H, W, 3) world points (NaN where no reading; float32 in,
+                                             float32 out)
     project(points, pose, camera) -> (uv (..., 2), depth (...))
                                              image coordinates and planar depth; points behind
                                              the camera get depth <= 0 (caller filters)
@@ -131,13 +132,19 @@ def pixel_rays(pose: Pose, camera: Camera = DEFAULT_CAMERA) -> tuple[np.ndarray,
 
 
 def unproject(depth: np.ndarray, pose: Pose, camera: Camera = DEFAULT_CAMERA) -> np.ndarray:
-    """World points (H, W, 3) of a planar depth image; NaN where depth <= 0 or not finite."""
-    depth = np.asarray(depth, dtype=np.float64)
+    """World points (H, W, 3) of a planar depth image; NaN where depth <= 0 or not finite.
+
+    float32 depth gives float32 points (fast path for maps); anything else gives float64.
+    """
+    depth = np.asarray(depth)
     if depth.shape != (camera.height, camera.width):
         raise ValueError(f"depth shape {depth.shape} != camera {(camera.height, camera.width)}")
+    dtype = np.float32 if depth.dtype == np.float32 else np.float64
+    depth = depth.astype(dtype, copy=False)
     origin, dirs = pixel_rays(pose, camera)
-    d = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan)
-    return origin + dirs * d[..., None]
+    with np.errstate(invalid="ignore"):
+        d = np.where(np.isfinite(depth) & (depth > 0), depth, dtype(np.nan))
+    return origin.astype(dtype) + dirs.astype(dtype, copy=False) * d[..., None]
 
 
 def project(points: np.ndarray, pose: Pose, camera: Camera = DEFAULT_CAMERA) -> tuple[np.ndarray, np.ndarray]:

@@ -8,9 +8,9 @@ from robogpt_perception.synthetic import Box, render
 from robogpt_shared import geometry as g
 
 CHANNELS = ["obstacle", "explored", "Fridge", "Apple", "DiningTable", "Cabinet"]
-FRIDGE = Box(2, "Fridge", (0.5, 0.0, 2.0), (1.3, 1.8, 2.6))
-TABLE = Box(3, "DiningTable", (-1.0, 0.0, 1.4), (0.0, 0.7, 2.2))
-APPLE = Box(4, "Apple", (-0.6, 0.7, 1.7), (-0.5, 0.8, 1.8))
+FRIDGE = Box(2, "Fridge", (0.52, 0.0, 2.02), (1.32, 1.8, 2.62))  # faces off cell boundaries
+TABLE = Box(3, "DiningTable", (-0.98, 0.0, 1.42), (0.02, 0.7, 2.22))
+APPLE = Box(4, "Apple", (-0.61, 0.7, 1.71), (-0.51, 0.8, 1.81))
 TYPES = {b.instance: b.object_type for b in (FRIDGE, TABLE, APPLE)}
 
 

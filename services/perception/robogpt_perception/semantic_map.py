@@ -77,6 +77,7 @@ class SemanticMap:
 
     # --- cells <-> world -------------------------------------------------------------------
     def cells_of(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(row, col) of world points; the same binning `integrate` uses."""
         half = self.params.size // 2
         col = np.floor((np.asarray(x) - self.origin[0]) / self.params.resolution).astype(np.int64) + half
         row = np.floor((np.asarray(z) - self.origin[1]) / self.params.resolution).astype(np.int64) + half
@@ -103,21 +104,22 @@ class SemanticMap:
     def integrate(self, obs: Observation, pose: Pose) -> FrameUpdate:
         p = self.params
         m = p.size
-        points = unproject(obs.depth, pose, obs.camera)
-        depth = np.asarray(obs.depth)
-        valid = np.isfinite(points[..., 0]) & (depth <= p.max_depth)
+        points = unproject(np.asarray(obs.depth, dtype=np.float32), pose, obs.camera)
+        inv = 1.0 / p.resolution
+        with np.errstate(invalid="ignore"):
+            col = (points[..., 0] - self.origin[0]) * inv + m // 2
+            row = (points[..., 2] - self.origin[1]) * inv + m // 2
+            # NaN (no reading) fails every comparison, so `ok` also drops missing depth
+            ok = (np.asarray(obs.depth) <= p.max_depth) & (col >= 0) & (col < m) & (row >= 0) & (row < m)
+        flat = row[ok].astype(np.int64) * m + col[ok].astype(np.int64)
         ids_all = np.asarray(obs.instance_ids)
-        vpts = points[valid]
-        vids = ids_all[valid]
-        row, col = self.cells_of(vpts[:, 0], vpts[:, 2])
-        inb = (row >= 0) & (row < m) & (col >= 0) & (col < m)
-        pts, ids, flat = vpts[inb], vids[inb], row[inb] * m + col[inb]
+        ids = ids_all[ok]
 
         observed = np.zeros(m * m, dtype=bool)
         observed[flat] = True
         observed = observed.reshape(m, m)
         self.grid[1] |= observed
-        height = pts[:, 1]
+        height = points[..., 1][ok]
         blocking = (height > p.obstacle_min_height) & (height < p.obstacle_max_height)
         self.grid[0].reshape(-1)[flat[blocking]] = True
 
@@ -128,14 +130,16 @@ class SemanticMap:
             if inst <= max_id and typ in self._index:
                 lut[inst] = self._index[typ]
         ch = lut[ids]
-        keys = np.unique(ch[ch >= 0] * (m * m) + flat[ch >= 0])
-        seen_channels, seen_cells = np.divmod(keys, m * m)
-        cleared = self._refresh(observed, seen_channels, seen_cells)
-        self.grid.reshape(len(self.channels), -1)[seen_channels, seen_cells] = True
-        instances, type_pixels = self._summarise(obs, ids_all, vids, vpts)
+        in_frame = np.nonzero(np.bincount(ch + 1, minlength=len(self.channels) + 1)[1:])[0]
+        seen = {int(c): flat[ch == c] for c in in_frame}
+        cleared = self._refresh(observed, seen)
+        flat_grid = self.grid.reshape(len(self.channels), -1)
+        for c, cells in seen.items():
+            flat_grid[c, cells] = True
+        instances, type_pixels = self._summarise(obs, ids_all, ids, points, ok)
         return FrameUpdate(instances=instances, type_pixels=type_pixels, cleared=cleared)
 
-    def _refresh(self, observed: np.ndarray, seen_channels: np.ndarray, seen_cells: np.ndarray) -> list[str]:
+    def _refresh(self, observed: np.ndarray, seen: dict[int, np.ndarray]) -> list[str]:
         """Clear blobs that are in view but not seen near where the map has them (dynamic update)."""
         p = self.params
         rows, cols = np.nonzero(observed.any(axis=1))[0], np.nonzero(observed.any(axis=0))[0]
@@ -146,7 +150,7 @@ class SemanticMap:
         c0, c1 = max(cols[0] - margin, 0), min(cols[-1] + margin + 1, p.size)
         view = observed[r0:r1, c0:c1]
         window = self.grid[N_BASE:, r0:r1, c0:c1]
-        present = np.nonzero(window.reshape(window.shape[0], -1).any(axis=1))[0]
+        present = np.nonzero(window.any(axis=(1, 2)))[0]
         kernel = np.ones((2 * p.refresh_radius_cells + 1,) * 2, dtype=np.uint8)
         cleared = []
         for k in present:
@@ -155,12 +159,10 @@ class SemanticMap:
             n, labels = cv2.connectedComponents(blobs.view(np.uint8), connectivity=8)
             area = np.bincount(labels.ravel(), minlength=n)
             visible = np.bincount(labels[view], minlength=n)
-            seen = np.zeros(view.shape, dtype=np.uint8)
-            cells = seen_cells[seen_channels == c]
-            sr, sc = np.divmod(cells, p.size)
-            inside = (sr >= r0) & (sr < r1) & (sc >= c0) & (sc < c1)
-            seen[sr[inside] - r0, sc[inside] - c0] = 1
-            near = np.bincount(labels[cv2.dilate(seen, kernel) > 0], minlength=n)
+            seen_here = np.zeros(view.shape, dtype=np.uint8)
+            sr, sc = np.divmod(seen.get(c, np.zeros(0, dtype=np.int64)), p.size)
+            seen_here[sr - r0, sc - c0] = 1  # seen cells are observed cells, so inside the window
+            near = np.bincount(labels[cv2.dilate(seen_here, kernel) > 0], minlength=n)
             stale = (visible >= p.refresh_min_visible * area) & (near == 0)
             stale[0] = False  # label 0 is the background
             if stale.any():
@@ -168,13 +170,12 @@ class SemanticMap:
                 cleared.append(self.channels[c])
         return cleared
 
-    def _summarise(self, obs: Observation, ids_all: np.ndarray, vids: np.ndarray,
-                   vpts: np.ndarray) -> tuple[list[SeenInstance], dict[str, int]]:
-        flat_ids = ids_all.ravel()
-        n = int(flat_ids.max(initial=0)) + 1
-        pixels = np.bincount(flat_ids, minlength=n)
-        counts = np.bincount(vids, minlength=n)
-        sums = [np.bincount(vids, weights=vpts[:, a], minlength=n) for a in range(3)]
+    def _summarise(self, obs: Observation, ids_all: np.ndarray, ids: np.ndarray, points: np.ndarray,
+                   ok: np.ndarray) -> tuple[list[SeenInstance], dict[str, int]]:
+        n = int(ids_all.max(initial=0)) + 1
+        pixels = np.bincount(ids_all.ravel(), minlength=n)
+        counts = np.bincount(ids, minlength=n)
+        sums = [np.bincount(ids, weights=points[..., a][ok], minlength=n) for a in range(3)]
         instances: list[SeenInstance] = []
         type_pixels: dict[str, int] = {}
         for inst, typ in sorted(obs.instance_types.items()):
@@ -194,13 +195,19 @@ class SemanticMap:
 
     # --- reading -----------------------------------------------------------------------------
     def blobs(self, name: str) -> list[tuple[int, tuple[float, float], tuple[int, int]]]:
-        """(cells, world centroid (x, z), centroid cell) of each 8-connected blob of a channel."""
+        """(cells, world centroid (x, z), the blob's cell nearest the centroid) of each 8-connected
+        blob of a channel."""
         grid = self.channel(name)
         if not grid.any():
             return []
         n, labels, stats, centroids = cv2.connectedComponentsWithStats(grid.view(np.uint8), connectivity=8)
+        rows, cols = np.nonzero(labels)
+        owner = labels[rows, cols]
         out = []
         for k in range(1, n):
             cx, cy = centroids[k]
-            out.append((int(stats[k, cv2.CC_STAT_AREA]), self.world_of(cy, cx), (int(round(cy)), int(round(cx)))))
+            mine = owner == k
+            nearest = np.argmin((rows[mine] - cy) ** 2 + (cols[mine] - cx) ** 2)
+            cell = (int(rows[mine][nearest]), int(cols[mine][nearest]))
+            out.append((int(stats[k, cv2.CC_STAT_AREA]), self.world_of(cy, cx), cell))
         return out

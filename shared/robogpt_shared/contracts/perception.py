@@ -155,7 +155,7 @@ class MapObject(Contract):
     object_type: str
     cells: int
     centroid: tuple[float, float] = Field(description="world (x, z)")
-    cell: tuple[int, int] = Field(description="(row, col) of the centroid")
+    cell: tuple[int, int] = Field(description="(row, col) of the blob's cell nearest its centroid")
     confirmed: bool
 
 
