@@ -46,3 +46,21 @@ async def test_client_round_trip_and_errors(client):
         await client.get_map("ep")
     with pytest.raises(UnknownEpisode):
         await client.map_png("ep")
+
+
+def test_frame_request_from_a_simulator_observation():
+    from robogpt_shared.clients.perception import frame_request, object_type_of
+    from robogpt_shared.contracts.simulator import Frames, Observation
+
+    assert object_type_of("Apple|+01.00|+00.90|-00.50") == "Apple"
+    assert object_type_of("Apple|+01.00|+00.90|-00.50|AppleSliced_3") == "AppleSliced"
+    payload = frame_payload(g.Pose(x=1.0, z=2.0, rotation=90), [TABLE], 7)
+    frames = Frames(width=300, height=300, rgb=payload["rgb"], depth=payload["depth"],
+                    segmentation=payload["segmentation"], instance_ids={"3": "DiningTable|-00.50|+00.00|+01.80"})
+    obs = Observation(episode_id="e", step=7, pose=g.Pose(x=1.0, z=2.0, rotation=90), held_object=None,
+                      visible_objects=[], frames=frames)
+    req = frame_request(obs)
+    assert req.step == 7 and req.pose.rotation == 90
+    assert [(i.id, i.object_type) for i in req.instances] == [(3, "DiningTable")]
+    with pytest.raises(ValueError):
+        frame_request(obs.model_copy(update={"frames": None}))

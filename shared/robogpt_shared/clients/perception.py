@@ -11,13 +11,32 @@ from robogpt_shared.contracts.perception import (
     CreateMapRequest,
     CreateMapResponse,
     DeleteMapResponse,
+    FrameInstance,
     FrameRequest,
     FrameResponse,
     MapResponse,
 )
+from robogpt_shared.contracts.simulator import Observation
 from robogpt_shared.kit.client import ServiceClient
 from robogpt_shared.kit.errors import UpstreamError
 from robogpt_shared.kit.logging import request_id_var
+
+
+def object_type_of(object_id: str) -> str:
+    """The type in an AI2-THOR objectId: "Apple|+01.00|..." -> Apple, "...|AppleSliced_1" -> AppleSliced."""
+    parts = object_id.split("|")
+    return parts[-1].split("_")[0] if len(parts) > 4 else parts[0]
+
+
+def frame_request(observation: Observation) -> FrameRequest:
+    """The POST /episodes/{id}/frames body for a simulator observation rendered with frames."""
+    frames = observation.frames
+    if frames is None:
+        raise ValueError("the observation carries no frames (step the simulator with rendering on)")
+    instances = [FrameInstance(id=int(i), object_type=object_type_of(oid), object_id=oid)
+                 for i, oid in sorted(frames.instance_ids.items(), key=lambda kv: int(kv[0]))]
+    return FrameRequest(rgb=frames.rgb, depth=frames.depth, segmentation=frames.segmentation, instances=instances,
+                        pose=observation.pose, step=observation.step, width=frames.width, height=frames.height)
 
 
 class PerceptionClient(ServiceClient):
