@@ -1,0 +1,94 @@
+"""`robogpt plan ...`: HLP ACC of a planner backend on a JSONL file, in process (no server needed).
+
+    robogpt plan eval data/alfred/alfred_valid_seen.jsonl.zst [--backend template] [--with-steps] [--json]
+    robogpt plan eval data/planner/generalization_dev.jsonl --backend template
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+app = typer.Typer(no_args_is_help=True, add_completion=False, help="RoboPlanner: evaluate plans (HLP ACC).")
+console = Console()
+
+EvalFile = Annotated[Path, typer.Argument(exists=True, dir_okay=False, readable=True,
+                                          help="JSONL (or .jsonl.zst): instruction + plan or ALFRED task fields.")]
+
+
+@app.callback()
+def _group() -> None:
+    """RoboPlanner: evaluate plans (HLP ACC)."""
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.1f}%"
+
+
+@app.command("eval")
+def eval_(
+    file: EvalFile,
+    backend: Annotated[str | None, typer.Option(help="robo, template, hf, openai (default: the service's)")] = None,
+    with_steps: Annotated[bool, typer.Option("--with-steps", help="pass each record's low_level as steps")] = False,
+    limit: Annotated[int | None, typer.Option(min=1, help="only the first N records")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Print HLP ACC overall and per task type / category, step accuracy, confusion and latency."""
+    from robogpt_shared.kit.errors import ServiceError  # noqa: PLC0415
+    from robogpt_shared.plan import PlanError  # noqa: PLC0415
+
+    from robogpt_planner.evaluate import evaluate, load_records  # noqa: PLC0415
+    from robogpt_planner.main import build_service  # noqa: PLC0415
+    from robogpt_planner.settings import PlannerSettings  # noqa: PLC0415
+
+    try:
+        records = load_records(file, limit)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise typer.BadParameter(f"not JSONL: {exc}", param_hint="FILE") from exc
+
+    async def run():  # noqa: ANN202
+        service = build_service(PlannerSettings())
+        await service.warmup()
+        return await evaluate(service, records, backend=backend, with_steps=with_steps)
+
+    try:
+        result = asyncio.run(run())
+    except ServiceError as exc:
+        console.print(f"[red]{exc.code}[/red]: {exc.message}")
+        raise typer.Exit(2) from exc
+    except (PlanError, KeyError) as exc:
+        raise typer.BadParameter(f"a record has no usable reference plan: {exc}", param_hint="FILE") from exc
+    out = result.as_dict()
+    if as_json:
+        typer.echo(json.dumps(out))
+        return
+    _print(out, file, with_steps)
+
+
+def _print(out: dict, file: Path, with_steps: bool) -> None:
+    mode = "goal + steps" if with_steps else "goal only"
+    console.print(f"[bold]{file.name}[/bold]  backend={out['backend']}  model={out['model']}  ({mode})")
+    console.print(
+        f"HLP ACC [bold]{_pct(out['hlp_acc'])}[/bold] ({out['correct']}/{out['n']})   "
+        f"step accuracy {_pct(out['step_acc'])}"
+    )
+    table = Table("task type / category", "n", "HLP ACC", "step acc")
+    for name, s in out["per_type"].items():
+        table.add_row(name, str(s["n"]), _pct(s["hlp_acc"]), _pct(s["step_acc"]))
+    console.print(table)
+    confusion = Table("reference", "predicted plan shape", "n", title="task-type confusion (off-diagonal)")
+    for c in out["confusion"]:
+        if c["reference"] != c["predicted"]:
+            confusion.add_row(c["reference"], c["predicted"], str(c["n"]))
+    console.print(confusion)
+    lat = out["latency_ms"]
+    console.print(f"latency per instruction: p50 {lat['p50']:.2f} ms, p90 {lat['p90']:.2f} ms, "
+                  f"p99 {lat['p99']:.2f} ms, mean {lat['mean']:.2f} ms")
+    if out["errors"]:
+        console.print(f"errors: {out['errors']}")

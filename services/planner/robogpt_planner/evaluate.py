@@ -1,0 +1,98 @@
+"""HLP ACC evaluation of a planner backend over a JSONL file (the logic behind `robogpt plan eval`).
+
+Each record has `instruction` (optional `prefix`, `category` or `task_type`, `low_level`) and a
+reference: a canonical `plan`, or — when `plan` is absent or ALFRED's `high_pddl` — the ALFRED task
+fields expanded per spec/plan.md. Records are planned one at a time, so `latency_ms` is the
+per-instruction time of the backend (no HTTP).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from robogpt_shared.contracts.planner import PlanRequest
+from robogpt_shared.kit.errors import ServiceError
+from robogpt_shared.plan import HlpReport, plan_task_type, read_jsonl, record_type, reference_plan
+
+from robogpt_planner.service import PlannerService
+
+
+def request_for(record: Mapping[str, Any], *, with_steps: bool, backend: str | None) -> PlanRequest:
+    steps = record.get("low_level") if with_steps else None
+    return PlanRequest(
+        instruction=record["instruction"], prefix=record.get("prefix"), steps=steps or None, backend=backend
+    )
+
+
+def percentile(values: Sequence[float], q: float) -> float:
+    if not values:
+        return 0.0
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, round(q / 100 * (len(ordered) - 1)))]
+
+
+@dataclass
+class Evaluation:
+    backend: str
+    model: str
+    report: HlpReport = field(default_factory=HlpReport)
+    confusion: Counter = field(default_factory=Counter)  # (reference type, plan-shape type) -> n
+    latencies_ms: list[float] = field(default_factory=list)
+    errors: Counter = field(default_factory=Counter)
+
+    def as_dict(self) -> dict[str, Any]:
+        lat = self.latencies_ms
+        out = self.report.as_dict()
+        out.update(
+            backend=self.backend,
+            model=self.model,
+            latency_ms={
+                "p50": percentile(lat, 50),
+                "p90": percentile(lat, 90),
+                "p99": percentile(lat, 99),
+                "mean": statistics.fmean(lat) if lat else 0.0,
+            },
+            errors=dict(self.errors),
+            confusion=[{"reference": r, "predicted": p, "n": n} for (r, p), n in sorted(self.confusion.items())],
+        )
+        return out
+
+
+async def evaluate(
+    service: PlannerService,
+    records: Sequence[Mapping[str, Any]],
+    *,
+    backend: str | None = None,
+    with_steps: bool = False,
+) -> Evaluation:
+    chosen = service.backend(backend)
+    result = Evaluation(backend=chosen.name, model=chosen.model)
+    for record in records:
+        ref = reference_plan(record)
+        group = record_type(record)
+        request = request_for(record, with_steps=with_steps, backend=chosen.name)
+        start = time.perf_counter()
+        try:
+            pred = (await service.plan(request)).plan
+        except ServiceError as exc:
+            pred = None
+            result.errors[exc.code] += 1
+        result.latencies_ms.append((time.perf_counter() - start) * 1000)
+        result.report.add(group, pred, ref)
+        result.confusion[(group, plan_task_type(pred) if pred else "error")] += 1
+    return result
+
+
+def load_records(path: str | Path, limit: int | None = None) -> list[dict[str, Any]]:
+    records = []
+    for record in read_jsonl(path):
+        records.append(record)
+        if limit is not None and len(records) >= limit:
+            break
+    return records

@@ -1,0 +1,149 @@
+"""The planner's logic (no FastAPI): pick a backend, plan, time it, answer with the contract."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import time
+from collections.abc import Mapping
+
+from robogpt_shared.contracts.planner import (
+    BackendInfo,
+    BackendUnavailable,
+    PlanBatchItem,
+    PlanBatchRequest,
+    PlanBatchResponse,
+    PlanItemError,
+    PlanRequest,
+    PlanResponse,
+    UnknownBackend,
+)
+from robogpt_shared.kit.errors import ServiceError
+
+from robogpt_planner.backends.base import BackendPlan, PlannerBackend
+
+log = logging.getLogger("robogpt.planner")
+FALLBACK = "template"
+
+
+class PlannerService:
+    """Holds the registered backends; `default` is used when a request names none.
+
+    If the default backend's warm-up fails (e.g. the robo weights are absent), requests without a
+    backend go to `template` instead, and `/backends` says why.
+    """
+
+    def __init__(self, backends: Mapping[str, PlannerBackend], default: str) -> None:
+        if default not in backends:
+            raise ValueError(f"default backend {default!r} is not registered ({sorted(backends)})")
+        self.backends = dict(backends)
+        self._default = default
+        self._failed: dict[str, str] = {}
+        self._warmed = asyncio.Event()
+
+    # --- lifecycle -----------------------------------------------------------------------------
+
+    async def warmup(self) -> None:
+        """Warm every backend concurrently; a backend that fails stays registered but not ready."""
+
+        async def one(name: str, backend: PlannerBackend) -> None:
+            try:
+                await backend.warmup()
+            except Exception as exc:  # a backend's failure is reported, never fatal to the service
+                self._failed[name] = str(exc) or type(exc).__name__
+                log.warning("backend not ready", extra={"fields": {"backend": name, "reason": self._failed[name]}})
+
+        await asyncio.gather(*(one(n, b) for n, b in self.backends.items()))
+        self._warmed.set()
+
+    @property
+    def default(self) -> str:
+        if self._default in self._failed and FALLBACK in self.backends and FALLBACK not in self._failed:
+            return FALLBACK
+        return self._default
+
+    async def ready(self) -> None:
+        """Readiness: warm-up done and the default backend can plan."""
+        if not self._warmed.is_set():
+            raise RuntimeError("warming up backends")
+        backend = self.backends[self.default]
+        if not backend.is_ready():
+            raise RuntimeError(f"default backend {self.default!r} not ready: {self._reason(self.default)}")
+
+    def _reason(self, name: str) -> str:
+        return self._failed.get(name) or self.backends[name].not_ready_reason() or "not ready"
+
+    def info(self) -> list[BackendInfo]:
+        default = self.default
+        return [
+            BackendInfo(
+                name=name,
+                model=b.model,
+                ready=b.is_ready(),
+                default=name == default,
+                detail=None if b.is_ready() else self._reason(name),
+            )
+            for name, b in self.backends.items()
+        ]
+
+    # --- planning ------------------------------------------------------------------------------
+
+    def backend(self, name: str | None) -> PlannerBackend:
+        name = name or self.default
+        backend = self.backends.get(name)
+        if backend is None:
+            raise UnknownBackend(
+                f"unknown backend {name!r}", detail={"backend": name, "available": sorted(self.backends)}
+            )
+        if not backend.is_ready():
+            raise BackendUnavailable(f"backend {name!r} is not ready: {self._reason(name)}", detail={"backend": name})
+        return backend
+
+    async def plan(self, request: PlanRequest) -> PlanResponse:
+        backend = self.backend(request.backend)
+        start = time.perf_counter()
+        result = await backend.plan(request)
+        return _response(backend, result, start, 1)
+
+    async def plan_batch(self, batch: PlanBatchRequest) -> PlanBatchResponse:
+        start = time.perf_counter()
+        items = [r if r.backend or not batch.backend else r.model_copy(update={"backend": batch.backend})
+                 for r in batch.items]
+        results: list[PlanBatchItem | None] = [None] * len(items)
+        groups: dict[str, list[int]] = {}
+        for i, r in enumerate(items):
+            groups.setdefault(r.backend or self.default, []).append(i)
+        for name, idx in groups.items():
+            try:
+                backend = self.backend(name)
+            except ServiceError as exc:
+                for i in idx:
+                    results[i] = _error_item(exc)
+                continue
+            group_start = time.perf_counter()
+            try:
+                planned = await backend.plan_batch([items[i] for i in idx])
+            except ServiceError as exc:
+                planned = [exc] * len(idx)
+            for i, p in zip(idx, planned, strict=True):
+                results[i] = _error_item(p) if isinstance(p, ServiceError) else PlanBatchItem(
+                    result=_response(backend, p, group_start, len(idx))
+                )
+        return PlanBatchResponse(
+            results=[r for r in results if r is not None], latency_ms=(time.perf_counter() - start) * 1000
+        )
+
+
+def _response(backend: PlannerBackend, result: BackendPlan, start: float, n: int) -> PlanResponse:
+    """`latency_ms` is the backend's time per instruction (the group's time / n in a batch)."""
+    return PlanResponse(
+        subgoals=result.subgoals,
+        plan=result.steps,
+        backend=backend.name,
+        model=backend.model,
+        latency_ms=(time.perf_counter() - start) * 1000 / n,
+    )
+
+
+def _error_item(exc: ServiceError) -> PlanBatchItem:
+    return PlanBatchItem(error=PlanItemError(code=exc.code, message=exc.message, status=exc.status))

@@ -1,0 +1,157 @@
+"""The template backend's classifier: ALFRED task type and argument slots from the instruction text.
+
+One TF-IDF feature space (word 1-2-grams + character 3-5-grams within words, so typos and case
+still match) and one linear SVM per slot (`task_type`, `object`, `parent`, `mrecep`, `toggle`,
+`sliced`), trained on ALFRED train. `SlotModel.scores(texts)` gives every class's decision value
+per slot; `decode.py` picks the best *consistent* combination.
+
+Fitting takes about a minute on two cores, so the fitted parameters are shipped
+(`robogpt_planner/data/template_{goal,steps}.npz`, float16 weights, no pickle) and rebuilt with
+`python -m robogpt_planner.fit_template`. `fingerprint` ties a file to the training data it came from.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import sparse
+from sklearn.feature_extraction.text import TfidfVectorizer
+
+SLOTS = ("task_type", "object", "parent", "mrecep", "toggle", "sliced")
+NONE = "None"
+FORMAT = "robogpt-template-slots/1"
+_VECTORIZERS: dict[str, dict[str, Any]] = {
+    "word": {"analyzer": "word", "ngram_range": (1, 2), "min_df": 2},
+    "char": {"analyzer": "char_wb", "ngram_range": (3, 5), "min_df": 5},
+}
+
+
+def model_text(instruction: str, steps: Sequence[str] | None = None) -> str:
+    """What the classifier reads: the goal, then (with-steps model) the step-by-step instructions."""
+    text = " ".join(instruction.lower().split())
+    if steps:
+        text += " | " + " ".join(" ".join(s.lower().split()) for s in steps)
+    return text
+
+
+def slot_label(record: Mapping[str, Any], slot: str) -> str:
+    value = record.get(slot)
+    if slot == "sliced":
+        return str(bool(value))
+    return str(value) if value else NONE
+
+
+def _vectorizer(kind: str, vocabulary: dict[str, int] | None = None) -> TfidfVectorizer:
+    params = dict(_VECTORIZERS[kind])
+    if vocabulary is not None:
+        params.pop("min_df")
+    return TfidfVectorizer(sublinear_tf=True, lowercase=True, dtype=np.float32, vocabulary=vocabulary, **params)
+
+
+@dataclass
+class SlotHead:
+    classes: list[str]
+    coef: np.ndarray  # (n_classes, n_features) float32
+    intercept: np.ndarray  # (n_classes,)
+
+
+class SlotModel:
+    """Vectorizers + one linear head per slot."""
+
+    def __init__(self, vectorizers: dict[str, TfidfVectorizer], heads: dict[str, SlotHead], meta: dict[str, Any]):
+        self.vectorizers = vectorizers
+        self.heads = heads
+        self.meta = meta
+
+    @property
+    def with_steps(self) -> bool:
+        return bool(self.meta.get("with_steps"))
+
+    def features(self, texts: Sequence[str]) -> sparse.csr_matrix:
+        return sparse.hstack([self.vectorizers[k].transform(texts) for k in sorted(self.vectorizers)], format="csr")
+
+    def scores(self, texts: Sequence[str]) -> list[dict[str, dict[str, float]]]:
+        """Per text, per slot: class → decision value (higher is more likely)."""
+        x = self.features(texts)
+        per_slot = {s: np.asarray(x @ h.coef.T) + h.intercept for s, h in self.heads.items()}
+        return [
+            {s: dict(zip(self.heads[s].classes, per_slot[s][i].tolist(), strict=True)) for s in self.heads}
+            for i in range(len(texts))
+        ]
+
+    # --- fit / save / load ---------------------------------------------------------------------
+
+    @classmethod
+    def fit(cls, records: Sequence[Mapping[str, Any]], *, with_steps: bool, c: float = 0.5) -> SlotModel:
+        from sklearn.svm import LinearSVC
+
+        start = time.perf_counter()
+        texts = [model_text(r["instruction"], r.get("low_level") if with_steps else None) for r in records]
+        vectorizers = {k: _vectorizer(k) for k in _VECTORIZERS}
+        for v in vectorizers.values():
+            v.fit(texts)
+        model = cls(vectorizers, {}, {})
+        x = model.features(texts)
+        for slot in SLOTS:
+            y = np.array([slot_label(r, slot) for r in records])
+            svm = LinearSVC(C=c, tol=1e-3).fit(x, y)
+            coef, intercept = svm.coef_, svm.intercept_
+            if coef.shape[0] == 1:  # binary: LinearSVC gives one row for classes_[1]
+                coef, intercept = np.vstack([-coef, coef]), np.concatenate([-intercept, intercept])
+            model.heads[slot] = SlotHead([str(k) for k in svm.classes_], coef.astype(np.float32), intercept)
+        model.meta = {
+            "format": FORMAT,
+            "with_steps": with_steps,
+            "n_train": len(records),
+            "train_fingerprint": fingerprint(records),
+            "C": c,
+            "fit_seconds": round(time.perf_counter() - start, 1),
+        }
+        return model
+
+    def save(self, path: str | Path) -> None:
+        arrays: dict[str, np.ndarray] = {"meta": np.array(json.dumps(self.meta))}
+        for kind, v in self.vectorizers.items():
+            terms = sorted(v.vocabulary_, key=v.vocabulary_.__getitem__)
+            arrays[f"vocab_{kind}"] = np.array(terms)
+            arrays[f"idf_{kind}"] = v.idf_.astype(np.float32)
+        for slot, h in self.heads.items():
+            arrays[f"classes_{slot}"] = np.array(h.classes)
+            arrays[f"coef_{slot}"] = h.coef.astype(np.float16)
+            arrays[f"intercept_{slot}"] = h.intercept.astype(np.float32)
+        np.savez_compressed(path, **arrays)
+
+    @classmethod
+    def load(cls, path: str | Path) -> SlotModel:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            if meta.get("format") != FORMAT:
+                raise ValueError(f"{path}: not a {FORMAT} file")
+            vectorizers = {}
+            for kind in _VECTORIZERS:
+                terms = z[f"vocab_{kind}"].tolist()
+                v = _vectorizer(kind, {t: i for i, t in enumerate(terms)})
+                v.idf_ = z[f"idf_{kind}"].astype(np.float64)
+                vectorizers[kind] = v
+            heads = {
+                s: SlotHead(z[f"classes_{s}"].tolist(), z[f"coef_{s}"].astype(np.float32), z[f"intercept_{s}"])
+                for s in SLOTS
+            }
+        return cls(vectorizers, heads, meta)
+
+
+def fingerprint(records: Sequence[Mapping[str, Any]]) -> str:
+    """A short hash of the training texts and labels (which data a shipped model was fitted on)."""
+    h = hashlib.sha256()
+    for r in records:
+        h.update(r["instruction"].encode())
+        for s in SLOTS:
+            h.update(slot_label(r, s).encode())
+    return h.hexdigest()[:16]

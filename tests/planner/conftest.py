@@ -1,0 +1,41 @@
+"""Planner fixtures: the shipped template classifiers, loaded once per session."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Iterator
+
+import pytest
+from fastapi.testclient import TestClient
+
+from robogpt_planner.backends.template import TemplateBackend
+from robogpt_planner.main import create_app
+from robogpt_planner.settings import PlannerSettings
+
+
+def ready_client(app) -> TestClient:  # noqa: ANN001
+    client = TestClient(app)
+    client.__enter__()
+    for _ in range(400):
+        if client.get("/readyz").status_code == 200:
+            return client
+        time.sleep(0.05)
+    raise AssertionError(client.get("/readyz").json())
+
+
+@pytest.fixture(scope="session")
+def template() -> TemplateBackend:
+    settings = PlannerSettings()
+    backend = TemplateBackend(settings.template_goal_model, settings.template_steps_model)
+    asyncio.run(backend.warmup())
+    return backend
+
+
+@pytest.fixture(scope="session")
+def client() -> Iterator[TestClient]:
+    """The app with the template (default) and hf/openai registered but not configured."""
+    settings = PlannerSettings(backends=["template", "hf", "openai"], default_backend="template")
+    c = ready_client(create_app(settings))
+    yield c
+    c.__exit__(None, None, None)
