@@ -57,6 +57,10 @@ class CorruptTrajectory(InvalidInput):
     code = "corrupt_trajectory"
 
 
+class InvalidReset(InvalidInput):
+    code = "invalid_reset"
+
+
 class InvalidProceduralSpec(InvalidInput):
     code = "invalid_procedural_spec"
 

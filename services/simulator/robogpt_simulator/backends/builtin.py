@@ -14,6 +14,7 @@ from robogpt_shared.contracts.simulator import (
     EpisodeOver,
     GoalStatus,
     InvalidAction,
+    InvalidReset,
     Observation,
     ResetRequest,
     StateResponse,
@@ -26,6 +27,7 @@ from robogpt_simulator import dynamics, goals
 from robogpt_simulator.backends.base import MAX_FAILURES, MAX_STEPS, EpisodeInfo
 from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import Episode, episode_from_traj
+from robogpt_simulator.masks import decode_mask, target_from_mask
 from robogpt_simulator.observe import object_state, observation
 from robogpt_simulator.visibility import visibility
 from robogpt_simulator.world import SimObject, carry
@@ -34,8 +36,10 @@ from robogpt_simulator.world import SimObject, carry
 class BuiltinSimulator:
     name = "builtin"
 
-    def __init__(self, *, trajectories_dir: str = str(DEFAULT_DIR), render: bool = True) -> None:
+    def __init__(self, *, trajectories_dir: str = str(DEFAULT_DIR), render: bool = True,
+                 episode_id: str | None = None) -> None:
         self.trajectories_dir = trajectories_dir
+        self.episode_id = episode_id
         self.default_render = render
         self._ep: Episode | None = None
         self._info: EpisodeInfo | None = None
@@ -52,8 +56,7 @@ class BuiltinSimulator:
         opts = options or ResetRequest()
         sources = [s for s in (opts.trajectory_id, opts.traj_data, opts.procedural) if s is not None]
         if len(sources) != 1:
-            raise InvalidAction("reset needs exactly one of trajectory_id, traj_data, procedural",
-                                code="invalid_reset")
+            raise InvalidReset("reset needs exactly one of trajectory_id, traj_data, procedural")
         seed = seed if seed is not None else (opts.seed if opts.seed is not None else 0)
         if opts.trajectory_id is not None:
             row = find_trajectory(opts.trajectory_id, self.trajectories_dir)
@@ -71,8 +74,8 @@ class BuiltinSimulator:
         self.camera = Camera(width=opts.frame_size, height=opts.frame_size)
         self.steps = self.failures = 0
         self.terminated = self.truncated = False
-        self._info = EpisodeInfo(uuid.UUID(int=random.Random(f"{seed}:{episode.source}").getrandbits(128)).hex,
-                                 episode.scene, episode.goal, episode.goal_text, episode.expert_path_length)
+        episode_id = self.episode_id or uuid.UUID(int=random.Random(f"{seed}:{episode.source}").getrandbits(128)).hex
+        self._info = EpisodeInfo(episode_id, episode.scene, episode.goal, episode.goal_text, episode.expert_path_length)
         return self._observe()
 
     def close(self) -> None:
@@ -101,9 +104,8 @@ class BuiltinSimulator:
         target, recep, named = self._validate(action)
         world = ep.world
         if action.mask is not None:
-            from robogpt_simulator.masks import target_from_mask
-
-            picked = target_from_mask(world, action.mask, self.camera)
+            mask = decode_mask(action.mask, self.camera)  # 4xx before anything changes
+            picked = target_from_mask(world, mask, self.camera)
             if picked is None:
                 ok, msg = False, "Bad interact mask: no visible object under the mask"
             else:

@@ -1,0 +1,124 @@
+"""Egocentric RGB, planar depth (metres) and instance segmentation, ray-cast against the scene's boxes.
+
+Camera: robogpt_shared.geometry (ideal pinhole, 60 degrees horizontal FOV, 300 x 300 by default,
+eye `camera_height` above the floor, yaw 0 = +z, horizon positive = looking down). The room is the
+floor plan's reachable area grown by ROOM_MARGIN, 2.6 m high; every object is its axis-aligned box
+(geometry3d) in a colour fixed by its type, its top face brighter than its sides. Objects inside closed
+containers are not drawn; an open container is drawn by its inner far walls, so what it holds shows. Pixel depth is the ray's planar depth, so unproject(depth) gives back the
+hit points. Segmentation: 0 = room (floor, walls), i > 0 = the i-th drawn object (`ids` maps them).
+"""
+
+from __future__ import annotations
+
+import zlib
+from functools import lru_cache
+
+import numpy as np
+
+from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, Pose, camera_position, pixel_rays, project
+
+from robogpt_simulator.world import CONTAINERS, World
+
+ROOM_MARGIN = 0.6
+ROOM_HEIGHT = 2.6
+NEAR = 0.05
+
+
+def type_colour(obj_type: str) -> np.ndarray:
+    h = zlib.crc32(obj_type.encode())
+    return np.array([60 + h % 180, 60 + (h >> 8) % 180, 60 + (h >> 16) % 180], dtype=np.float64)
+
+
+@lru_cache(maxsize=64)
+def _inverse_dirs(rotation: float, horizon: float, width: int, height: int, hfov: float):
+    """Per-axis inverse ray directions (they depend on the camera's orientation only)."""
+    _, dirs = pixel_rays(Pose(x=0.0, z=0.0, rotation=rotation, horizon=horizon), Camera(width, height, hfov))
+    with np.errstate(divide="ignore"):
+        inv = (1.0 / dirs).astype(np.float32)
+    return dirs.astype(np.float32), inv[..., 0].copy(), inv[..., 1].copy(), inv[..., 2].copy()
+
+
+def _enter_exit(origin, inv, lo, hi, rows: slice, cols: slice):
+    """Ray parameters where each pixel's ray enters and leaves the box [lo, hi] (slab method)."""
+    t_in = t_out = None
+    for axis in range(3):
+        i = inv[axis][rows, cols]
+        with np.errstate(invalid="ignore"):
+            a = (lo[axis] - origin[axis]) * i
+            b = (hi[axis] - origin[axis]) * i
+        near, far = np.minimum(a, b), np.maximum(a, b)
+        t_in = near if t_in is None else np.maximum(t_in, near)
+        t_out = far if t_out is None else np.minimum(t_out, far)
+    return t_in, t_out
+
+
+def _pixel_rects(corners: np.ndarray, pose, camera: Camera) -> list[tuple[int, int, int, int] | None]:
+    """Image rectangle (rows, cols) covering each box's 8 projected corners; None when behind the eye."""
+    uv, depth = project(corners, pose, camera)  # (N, 8, 2), (N, 8)
+    behind = depth <= NEAR
+    lo = np.floor(uv.min(axis=1)).astype(int)
+    hi = np.ceil(uv.max(axis=1)).astype(int)
+    out: list[tuple[int, int, int, int] | None] = []
+    for k in range(len(corners)):
+        if behind[k].all():
+            out.append(None)
+        elif behind[k].any():
+            out.append((0, camera.height, 0, camera.width))
+        else:
+            r0, r1 = max(lo[k, 1], 0), min(hi[k, 1] + 1, camera.height)
+            c0, c1 = max(lo[k, 0], 0), min(hi[k, 0] + 1, camera.width)
+            out.append((r0, r1, c0, c1) if r0 < r1 and c0 < c1 else None)
+    return out
+
+
+_ROOM_PALETTE = np.array([[164, 160, 152], [140, 115, 90], [235, 235, 235], [205, 200, 190]], dtype=np.uint8)
+_CORNERS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=np.float64)
+
+
+def render_frames(world: World, camera: Camera = DEFAULT_CAMERA):
+    """(rgb uint8 HxWx3, depth float32 HxW, segmentation int32 HxW, {instance: objectId})."""
+    pose = world.agent.pose()
+    origin = camera_position(pose).astype(np.float32)
+    inv = _inverse_dirs(pose.rotation, pose.horizon, camera.width, camera.height, camera.hfov_deg)[1:]
+    h, w = camera.height, camera.width
+    x0, x1, z0, z1 = world.floor_plan.bounds
+    room_lo = (x0 - ROOM_MARGIN, 0.0, z0 - ROOM_MARGIN)
+    room_hi = (x1 + ROOM_MARGIN, ROOM_HEIGHT, z1 + ROOM_MARGIN)
+    # the eye is inside the room: each ray leaves it through the nearest of its three facing planes
+    tx, ty, tz = ((np.where(inv[a] > 0, room_hi[a], room_lo[a]) - origin[a]) * inv[a] for a in range(3))
+    depth = np.minimum(np.minimum(tx, ty), tz)
+    code = np.full((h, w), 3, dtype=np.uint8)  # 0 x-wall, 1 floor, 2 ceiling, 3 z-wall
+    code[depth == tx] = 0
+    code[(depth == ty) & (inv[1] < 0)] = 1
+    code[(depth == ty) & (inv[1] > 0)] = 2
+    rgb = _ROOM_PALETTE[code]
+    seg = np.zeros((h, w), dtype=np.int32)
+    ids: dict[int, str] = {}
+    objs = [o for o in world.live() if not world.enclosed(o)]
+    if not objs:
+        return rgb, depth.astype(np.float32), seg, ids
+    lo_all = np.array([o.box.lo for o in objs])
+    hi_all = np.array([o.box.hi for o in objs])
+    corners = lo_all[:, None, :] + (hi_all - lo_all)[:, None, :] * _CORNERS[None]
+    n = 0
+    for obj, lo, hi, rect in zip(objs, lo_all, hi_all, _pixel_rects(corners, pose, camera)):
+        if rect is None:
+            continue
+        r0, r1, c0, c1 = rect
+        t_in, t_out = _enter_exit(origin, inv, lo, hi, slice(r0, r1), slice(c0, c1))
+        region = depth[r0:r1, c0:c1]
+        if obj.is_open and obj.object_type in CONTAINERS:
+            t_in = t_out  # an open container shows its inside: the ray stops at the far wall
+        mask = (t_out >= t_in) & (t_in > NEAR) & (t_in < region)
+        if not mask.any():
+            continue
+        n += 1
+        ids[n] = obj.object_id
+        t_hit = t_in[mask]
+        region[mask] = t_hit
+        seg[r0:r1, c0:c1][mask] = n
+        y_hit = origin[1] + t_hit / inv[1][r0:r1, c0:c1][mask]
+        colour = type_colour(obj.object_type)
+        shaded = np.where((np.abs(y_hit - hi[1]) < 1e-3)[:, None], colour, colour * 0.75)
+        rgb[r0:r1, c0:c1][mask] = shaded.astype(np.uint8)
+    return rgb, depth.astype(np.float32), seg, ids
