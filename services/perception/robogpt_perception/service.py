@@ -113,7 +113,6 @@ class PerceptionService:
     async def process_frame(self, episode_id: str, req: FrameRequest) -> FrameResponse:
         check_episode_id(episode_id)
         frame = decode_frame(req)
-        await self._load(episode_id)  # an unknown episode fails before the backend runs
         observation = await asyncio.to_thread(self.backend.perceive, frame)
         lock = self._locks.setdefault(episode_id, asyncio.Lock())
         async with lock:
