@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import asyncio
 import threading
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from functools import cache
 from typing import Protocol
 
@@ -38,13 +40,18 @@ class _Loaded:
         self.pinned: dict[str, np.ndarray] = {}
 
 
+def _set_threads(threads: int) -> None:
+    import torch  # noqa: PLC0415
+
+    torch.set_num_threads(threads)  # OpenMP keeps this per thread: set it in the thread that runs the model
+
+
 @cache
 def _load(model_path: str, threads: int) -> _Loaded:
     """One model per process and path: the tests and several apps in one process share it."""
-    import torch  # noqa: PLC0415
     from sentence_transformers import SentenceTransformer  # noqa: PLC0415
 
-    torch.set_num_threads(threads)
+    _set_threads(threads)
     model = SentenceTransformer(model_path, device="cpu", local_files_only=True)
     model.eval()
     return _Loaded(model)
@@ -54,7 +61,8 @@ class SentenceEmbedder:
     """`load()` is slow (seconds); `encode` embeds unseen texts in one batch and caches the rows.
 
     Every text embedded at start-up (the ontology phrases) is pinned; free text from requests goes
-    to an LRU of `cache_size` entries.
+    to an LRU of `cache_size` entries. `run` / `aencode` run the model on one worker thread of its
+    own (with `threads` torch threads), so model calls are serialised and the event loop stays free.
     """
 
     def __init__(self, model_path: str | None = None, *, threads: int = 1, cache_size: int = 4096) -> None:
@@ -66,6 +74,20 @@ class SentenceEmbedder:
         self._pinned: dict[str, np.ndarray] = {}
         self._lru: OrderedDict[str, np.ndarray] = OrderedDict()
         self._lock = threading.Lock()
+        self._executor = ThreadPoolExecutor(1, "replan-model", initializer=_set_threads, initargs=(threads,))
+
+    async def run(self, fn: Callable[[], object]) -> object:
+        """`fn()` on the model thread."""
+        return await asyncio.get_running_loop().run_in_executor(self._executor, fn)
+
+    def close(self) -> None:
+        self._executor.shutdown(wait=False, cancel_futures=True)
+
+    async def aencode(self, texts: Sequence[str]) -> np.ndarray:
+        """`encode` without blocking the event loop when a text needs the model."""
+        if all(self.cached(t) for t in texts):
+            return self.encode(texts)
+        return await self.run(lambda: self.encode(texts))  # type: ignore[return-value]
 
     @property
     def loaded(self) -> bool:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import time
 from collections.abc import Sequence
 
@@ -58,7 +57,7 @@ class ReplanService:
 
     async def warmup(self) -> None:
         """Load the model and cache the ontology embeddings (the app runs this in the background)."""
-        await asyncio.to_thread(self.matcher.warm)
+        await self.matcher.embedder.run(self.matcher.warm)
 
     def ready_check(self) -> None:
         if not self.matcher.ready:
@@ -130,3 +129,4 @@ class ReplanService:
     async def aclose(self) -> None:
         if self.llm is not None:
             await self.llm.aclose()
+        self.matcher.embedder.close()

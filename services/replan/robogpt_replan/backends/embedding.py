@@ -8,8 +8,6 @@ target is an ontology type, or free text seen before, costs no model call.
 
 from __future__ import annotations
 
-import asyncio
-
 import numpy as np
 
 from robogpt_shared.contracts.replan import ModelNotReady, ReplanStrategy
@@ -53,7 +51,8 @@ class EmbeddingMatcher:
         """The free text to embed for this query, or None when the target is an ontology type."""
         return None if query.target_type else normalize_text(query.target)
 
-    def rank(self, query: Query) -> list[tuple[str, float]]:
+    def rank(self, query: Query, target_vec: np.ndarray | None = None) -> list[tuple[str, float]]:
+        """Every candidate with its similarity, best first (`target_vec`: the free text, embedded)."""
         if not self._ready:
             raise ModelNotReady("the embedding model is still loading")
         if not query.candidates:
@@ -62,7 +61,7 @@ class EmbeddingMatcher:
         if phrase is None:
             a = self._views[self._target_rows[query.target_type]]
         else:
-            a = self.embedder.encode([phrase])
+            a = target_vec if target_vec is not None else self.embedder.encode([phrase])
         cands = query.candidates
         rows = [self._cand_rows[c] for c in cands]
         offsets = np.cumsum([0] + [len(r) for r in rows[:-1]])
@@ -78,10 +77,10 @@ class EmbeddingMatcher:
         return [(c, s) for s, _, _, c in scored]
 
     async def ranked(self, query: Query) -> list[tuple[str, float]]:
-        """`rank`, off the event loop when it has to run the model (unseen free text)."""
+        """`rank`, with the model (unseen free text) run off the event loop."""
         phrase = self.target_phrase(query)
-        if phrase is not None and query.candidates and not self.embedder.cached(phrase):
-            return await asyncio.to_thread(self.rank, query)
+        if phrase is not None and query.candidates and self._ready:
+            return self.rank(query, await self.embedder.aencode([phrase]))
         return self.rank(query)
 
     async def decide(self, query: Query) -> Decision:

@@ -1,0 +1,185 @@
+"""Re-Plan latency: p50/p95 per request over HTTP (a uvicorn process on loopback), 12 candidates.
+
+    python bench/replan_latency.py [--n 300] [--planner-url http://127.0.0.1:8001]
+
+Three kinds of request, because they cost differently:
+  type target    - the target is an ontology type ("CoffeeTable"): every embedding is cached at start-up
+  seen text      - free text seen before ("couch"): the text embedding is in the LRU cache
+  unseen text    - free text never seen: one MiniLM forward pass per request
+Then the same in process (no HTTP), and, for scale, one LLM-style call: the planner's POST /plan if a
+planner answers at --planner-url, else one chat-completions round trip to the test suite's fake
+OpenAI-compatible server (protocol overhead only: it runs no model).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+
+ROOT = Path(__file__).resolve().parents[1]
+CANDIDATES = ["Sofa", "ArmChair", "CoffeeTable", "SideTable", "Television", "RemoteControl", "FloorLamp",
+              "Pillow", "Box", "KeyChain", "HousePlant", "GarbageCan"]  # 12, a FloorPlan2xx-like living room
+TYPE_TARGETS = ["DiningTable", "Ottoman", "DeskLamp", "Laptop", "Vase", "CellPhone"]
+SEEN_TEXT = ["couch", "tv remote", "end table", "trash can", "potted plant", "cushion"]
+UNSEEN_WORDS = ["blue", "old", "small", "wooden", "spare", "tall", "round", "red", "second", "dusty"]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def pct(xs: list[float], q: float) -> float:
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, round(q * (len(xs) - 1)))]
+
+
+def body(target: str) -> dict:
+    return {"target": target, "candidates": [{"object_type": c, "pixels": 100 + i} for i, c in enumerate(CANDIDATES)]}
+
+
+def unseen(i: int) -> str:
+    return f"{UNSEEN_WORDS[i % len(UNSEEN_WORDS)]} {['couch', 'lamp', 'table', 'bin', 'plant'][i % 5]} {i}"
+
+
+def targets(kind: str, n: int) -> list[str]:
+    if kind == "type target":
+        return [TYPE_TARGETS[i % len(TYPE_TARGETS)] for i in range(n)]
+    if kind == "seen text":
+        return [SEEN_TEXT[i % len(SEEN_TEXT)] for i in range(n)]
+    return [unseen(i) for i in range(n)]
+
+
+def start_server(env_extra: dict[str, str]) -> tuple[subprocess.Popen, str]:
+    port = free_port()
+    env = {**os.environ, "REPLAN_PORT": str(port), "REPLAN_LOG_LEVEL": "WARNING", **env_extra}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "uvicorn", "robogpt_replan.main:create_app", "--factory", "--host", "127.0.0.1",
+         "--port", str(port), "--log-level", "warning", "--no-access-log"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )
+    url = f"http://127.0.0.1:{port}"
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < 180:
+        if proc.poll() is not None:
+            raise SystemExit(f"replan server exited: {proc.stderr.read().decode()[-2000:]}")
+        try:
+            if httpx.get(f"{url}/readyz", timeout=1).status_code == 200:
+                print(f"server ready in {time.perf_counter() - t0:.1f} s (model load + ontology embeddings)")
+                return proc, url
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.1)
+    proc.kill()
+    raise SystemExit("replan server not ready after 180 s")
+
+
+def bench_http(url: str, n: int) -> dict[str, list[float]]:
+    out: dict[str, list[float]] = {}
+    with httpx.Client(base_url=url, timeout=30) as http:
+        for t in SEEN_TEXT + TYPE_TARGETS:  # warm the connection and the LRU for the "seen" kinds
+            http.post("/replan", json=body(t)).raise_for_status()
+        for kind in ("type target", "seen text", "unseen text"):
+            times = []
+            for target in targets(kind, n):
+                t0 = time.perf_counter()
+                r = http.post("/replan", json=body(target))
+                times.append((time.perf_counter() - t0) * 1000)
+                r.raise_for_status()
+            out[kind] = times
+    return out
+
+
+def bench_in_process(n: int) -> dict[str, list[float]]:
+    import torch
+
+    from robogpt_shared.contracts.replan import ReplanRequest
+    from robogpt_replan.main import build_service
+    from robogpt_replan.settings import ReplanSettings
+
+    torch.set_num_threads(1)
+    service = build_service(ReplanSettings())
+    asyncio.run(service.warmup())
+
+    async def run() -> dict[str, list[float]]:
+        res: dict[str, list[float]] = {}
+        for t in SEEN_TEXT:
+            await service.replan(ReplanRequest.model_validate(body(t)))
+        for kind in ("type target", "seen text", "unseen text"):
+            times = []
+            for target in targets(kind, n):
+                req = ReplanRequest.model_validate(body(target))
+                t0 = time.perf_counter()
+                await service.replan(req)
+                times.append((time.perf_counter() - t0) * 1000)
+            res[kind] = times
+        return res
+
+    return asyncio.run(run())
+
+
+def bench_llm_style(planner_url: str, n: int) -> tuple[str, list[float]]:
+    try:
+        ready = httpx.get(f"{planner_url}/readyz", timeout=1).status_code == 200
+    except httpx.HTTPError:
+        ready = False
+    if ready:
+        with httpx.Client(base_url=planner_url, timeout=120) as http:
+            times = []
+            for _ in range(n):
+                t0 = time.perf_counter()
+                http.post("/plan", json={"instruction": "Put a washed apple in the fridge."}).raise_for_status()
+                times.append((time.perf_counter() - t0) * 1000)
+        return f"planner POST /plan at {planner_url}", times
+    sys.path.insert(0, str(ROOT))
+    from tests.replan.fake_openai import FakeOpenAI
+
+    with FakeOpenAI() as fake, httpx.Client(base_url=fake.base_url, timeout=30) as http:
+        times = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            http.post("/chat/completions", json={"model": "fake", "messages": [
+                {"role": "user", "content": "Object not found: Desk\nObjects present: DiningTable, Bed"}]})
+            times.append((time.perf_counter() - t0) * 1000)
+    return "fake chat-completions server (no planner up; protocol overhead only, no model time)", times
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=300, help="requests per kind")
+    ap.add_argument("--planner-url", default=os.environ.get("PLANNER_URL", "http://127.0.0.1:8001"))
+    args = ap.parse_args()
+    print(f"Re-Plan latency, {len(CANDIDATES)} candidates, {args.n} sequential requests per kind, "
+          f"{os.cpu_count()} CPUs, torch threads 1, load average {os.getloadavg()[0]:.1f}")
+    proc, url = start_server({})
+    try:
+        http = bench_http(url, args.n)
+    finally:
+        proc.terminate()
+        proc.wait(10)
+    local = bench_in_process(args.n)
+    label, llm = bench_llm_style(args.planner_url, 20)
+    print(f"{'kind':<14}{'HTTP p50':>10}{'HTTP p95':>10}{'in-proc p50':>13}{'in-proc p95':>13}   (ms)")
+    for kind in http:
+        print(f"{kind:<14}{pct(http[kind], .5):>10.2f}{pct(http[kind], .95):>10.2f}"
+              f"{pct(local[kind], .5):>13.3f}{pct(local[kind], .95):>13.3f}")
+    mix = http["type target"] + http["seen text"] + http["unseen text"]
+    print(f"all HTTP requests: p50 {statistics.median(mix):.2f} ms, p95 {pct(mix, .95):.2f} ms "
+          f"(target p50 <= 10 ms: {'met' if statistics.median(mix) <= 10 else 'NOT met'})")
+    llm_p50 = statistics.median(llm)
+    print(f"one LLM-style call, {label}: p50 {llm_p50:.2f} ms over {len(llm)} calls; "
+          f"= {llm_p50 / statistics.median(http['type target']):.1f}x a type-target re-plan over HTTP")
+
+
+if __name__ == "__main__":
+    main()

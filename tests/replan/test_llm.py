@@ -1,0 +1,118 @@
+"""The LLM strategy against a fake OpenAI-compatible server on loopback."""
+
+from __future__ import annotations
+
+import socket
+from collections.abc import Iterator
+
+import pytest
+from fastapi.testclient import TestClient
+
+from robogpt_replan.backends.llm import parse_choice
+from robogpt_replan.main import create_app
+from robogpt_replan.settings import ReplanSettings
+from robogpt_shared.contracts.replan import LLMBadResponse
+from tests.replan.conftest import ready_client
+from tests.replan.fake_openai import FakeOpenAI
+
+BODY = {"target": "Desk", "candidates": [{"object_type": "DiningTable"}, {"object_type": "DeskLamp"}],
+        "strategy": "llm", "plan": [{"action": "Navigate", "object": "Desk"}]}
+
+
+@pytest.fixture(scope="module")
+def fake() -> Iterator[FakeOpenAI]:
+    with FakeOpenAI() as f:
+        yield f
+
+
+@pytest.fixture(scope="module")
+def llm_client(fake, service) -> Iterator[TestClient]:  # noqa: ARG001  (service: the model is loaded)
+    settings = ReplanSettings(llm_base_url=fake.base_url, llm_model="fake-chat", llm_api_key="sk-test",
+                              llm_timeout_s=0.5)
+    c = ready_client(create_app(settings))
+    yield c
+    c.__exit__(None, None, None)
+
+
+@pytest.fixture(autouse=True)
+def reset(fake) -> None:
+    fake.mode, fake.delay_s = "good", 0.0
+    fake.requests.clear()
+
+
+def test_llm_choice_is_used_and_the_plan_rewritten(llm_client, fake):
+    r = llm_client.post("/replan", json=BODY)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    # the fake picks the name sharing a word ("desk lamp"), the embedding strategy would not
+    assert out["strategy"] == "llm" and out["replacement"] == "DeskLamp"
+    assert out["plan"] == [{"action": "Navigate", "object": "DeskLamp"}]
+    assert out["ranked"][0]["object_type"] == "DiningTable"  # embedding scores still reported
+    sent = fake.requests[-1]
+    assert sent["path"] == "/v1/chat/completions" and sent["auth"] == "Bearer sk-test"
+    assert sent["body"]["model"] == "fake-chat" and sent["body"]["messages"][0]["role"] == "system"
+    assert "Objects present: DiningTable, DeskLamp" in sent["body"]["messages"][-1]["content"]
+
+
+def test_default_strategy_makes_no_llm_call(llm_client, fake):
+    out = llm_client.post("/replan", json={**BODY, "strategy": None}).json()
+    assert out["strategy"] == "embedding" and out["replacement"] == "DiningTable" and fake.requests == []
+
+
+def test_llm_null_is_an_abstention(llm_client, fake):
+    out = llm_client.post("/replan", json={**BODY, "target": "Egg"}).json()
+    assert out["replacement"] is None and out["plan"] == BODY["plan"] and len(fake.requests) == 1
+
+
+@pytest.mark.parametrize(("mode", "status", "code"), [
+    ("garbage", 502, "llm_bad_response"), ("stranger", 502, "llm_bad_response"),
+    ("error", 502, "llm_bad_response"), ("off_protocol", 502, "llm_bad_response"),
+    ("slow", 503, "llm_unavailable"),
+])
+def test_llm_failures_have_clear_codes(llm_client, fake, mode, status, code):
+    fake.mode, fake.delay_s = mode, (1.0 if mode == "slow" else 0.0)
+    r = llm_client.post("/replan", json=BODY)
+    assert (r.status_code, r.json()["error"]["code"]) == (status, code), r.text
+    fake.mode, fake.delay_s = "good", 0.0
+    assert llm_client.post("/replan", json=BODY).status_code == 200
+
+
+def test_llm_server_down_is_503(service):  # noqa: ARG001
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]  # closed again before the request: nothing listens there
+    c = ready_client(create_app(ReplanSettings(llm_base_url=f"http://127.0.0.1:{port}/v1")))
+    try:
+        r = c.post("/replan", json=BODY)
+        assert (r.status_code, r.json()["error"]["code"]) == (503, "llm_unavailable")
+        batch = c.post("/replan/batch", json={"items": [BODY, {**BODY, "strategy": "embedding"}]}).json()
+        assert batch["results"][0]["error"]["code"] == "llm_unavailable"
+        assert batch["results"][1]["result"]["replacement"] == "DiningTable"
+    finally:
+        c.__exit__(None, None, None)
+
+
+def test_strategy_llm_by_setting(fake, service):  # noqa: ARG001
+    c = ready_client(create_app(ReplanSettings(llm_base_url=fake.base_url, strategy="llm")))
+    try:
+        out = c.post("/replan", json={**BODY, "strategy": None}).json()
+        assert out["strategy"] == "llm" and len(fake.requests) == 1
+    finally:
+        c.__exit__(None, None, None)
+
+
+@pytest.mark.parametrize(("content", "want"), [
+    ('{"replacement": "DeskLamp"}', "DeskLamp"),
+    ('Sure! {"replacement": "desk lamp"}', "DeskLamp"),
+    ('{"replacement": null}', None),
+    ('{"replacement": "none"}', None),
+])
+def test_parse_choice(content, want):
+    assert parse_choice(content, ("DiningTable", "DeskLamp")) == want
+
+
+@pytest.mark.parametrize("content", ["DeskLamp", '{"choice": "DeskLamp"}', '{"replacement": 3}',
+                                     '{"replacement": "Sofa"}', '{"replacement": "DeskLamp"'])
+def test_parse_choice_rejects(content):
+    with pytest.raises(LLMBadResponse):
+        parse_choice(content, ("DiningTable", "DeskLamp"))
