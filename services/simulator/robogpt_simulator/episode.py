@@ -190,4 +190,6 @@ def _holds(r: SimObject, x: float, y: float, z: float) -> bool:
     if r.openable and r.object_type in CONTAINERS:
         top = hi[1] if r.object_type == "Fridge" else min(hi[1], (lo[1] + hi[1]) / 2 + 0.02)
         return r.box.contains_xz(x, z) and lo[1] <= y <= top
-    return r.box.contains_xz(x, z, margin=0.08) and lo[1] - 0.05 <= y <= hi[1] + 0.12
+    # floor furniture's height is nominal (a dining table is 0.7-1.0 m): allow more slack above it
+    slack = 0.35 if r.fixed and r.box.lo[1] <= 0.01 else 0.12
+    return r.box.contains_xz(x, z, margin=0.08) and lo[1] - 0.05 <= y <= hi[1] + slack

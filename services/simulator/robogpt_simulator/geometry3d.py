@@ -60,7 +60,7 @@ _SIZES: dict[str, tuple[float, float, float, str]] = {
     "SideTable": (0.6, 0.6, 0.5, "bottom"), "SinkBasin": (0.55, 0.2, 0.45, "center"),
     "Sink": (0.6, 0.3, 0.5, "center"), "Sofa": (2.0, 0.85, 0.9, "bottom"),
     "StoveBurner": (0.3, 0.05, 0.3, "center"), "StoveKnob": (0.05, 0.05, 0.05, "center"),
-    "TVStand": (1.2, 0.55, 0.45, "bottom"), "Toilet": (0.45, 0.75, 0.7, "bottom"),
+    "TVStand": (1.2, 0.55, 0.45, "bottom"), "Toilet": (0.45, 0.85, 0.7, "bottom"),
     "ToiletPaperHanger": (0.2, 0.15, 0.15, "center"), "TowelHolder": (0.5, 0.3, 0.1, "center"),
     "Cart": (0.6, 0.9, 0.5, "bottom"), "BathtubBasin": (1.4, 0.4, 0.7, "center"),
     "LaundryHamper": (0.5, 0.6, 0.4, "bottom"), "Toaster": (0.3, 0.2, 0.2, "bottom"),
@@ -127,8 +127,10 @@ def box_for(obj_type: str, pos: Vec3, facing: int | None = None) -> Box:
             y0, y1 = 0.0, y + 0.05  # floor furniture recorded by its top: stand it on the floor
         else:
             y0, y1 = y, y + height
-    elif anchor == "top":
+    elif anchor == "top" and y >= 0.5:
         y0, y1 = max(0.0, y - height), y
+    elif anchor == "top":  # a counter recorded by its base (bathroom vanities): stand it on that
+        y0, y1 = y, y + height
     else:
         y0, y1 = y - height / 2, y + height / 2
     return Box((x - sx / 2, y0, z - sz / 2), (x + sx / 2, y1, z + sz / 2))

@@ -58,8 +58,9 @@ def replay(traj: Any, name: str = "traj", sim: BuiltinSimulator | None = None) -
         try:
             result = sim.step(to_action(step["api_action"]))
         except ServiceError as exc:
-            return ReplayResult(name, False, f"{step['api_action'].get('action')}: {exc.code}", sim.steps,
-                                sim.failures, sim.goal_status().goal_condition_fraction, exc.message)
+            cause = first or (f"{step['api_action'].get('action')}: {exc.code}", exc.message)
+            return ReplayResult(name, False, cause[0], sim.steps, sim.failures,
+                                sim.goal_status().goal_condition_fraction, cause[1])
         if not result.action_success and first is None:
             first = (_cause_of(result.error_message, step["api_action"]["action"]), result.error_message)
         if result.truncated:

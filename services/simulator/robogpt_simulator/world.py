@@ -179,18 +179,29 @@ def new_object(obj_type: str, pos: Vec3, *, fixed: bool, facing: int | None = No
 
 
 def place_on(world: World, obj: SimObject, recep: SimObject) -> None:
-    """Put `obj` in/on `recep`: on its top surface (inside, for containers), spread among its contents."""
+    """Put `obj` in/on `recep` where the agent looks (AI2-THOR's placeStationary puts it at the visible
+    spot): the centre view ray meets the receptacle's top surface (its floor, for containers and
+    basins), clamped inside the footprint, nudged aside for each object already there."""
     world.attach(obj, recep)
     lo, hi = recep.box.lo, recep.box.hi
-    slot = len(recep.children) - 1
-    cols = 3
-    fx = ((slot % cols) + 0.5) / cols
-    fz = (((slot // cols) % cols) + 0.5) / cols
-    x = lo[0] + (hi[0] - lo[0]) * fx
-    z = lo[2] + (hi[2] - lo[2]) * fz
-    y = lo[1] + 0.02 if recep.object_type in CONTAINERS or recep.object_type.endswith("Basin") else hi[1]
-    shift = (x - obj.position[0], y - obj.position[1], z - obj.position[2])
-    _shift_tree(world, obj, shift)
+    inside = recep.object_type in CONTAINERS or recep.object_type.endswith("Basin")
+    y = lo[1] + 0.02 if inside else hi[1]
+    a = world.agent
+    yaw, pitch = math.radians(a.rotation), math.radians(a.horizon)
+    fwd = (math.sin(yaw) * math.cos(pitch), -math.sin(pitch), math.cos(yaw) * math.cos(pitch))
+    if fwd[1] < -1e-6 and a.camera_height > y:
+        t = (y - a.camera_height) / fwd[1]
+        x, z = a.x + t * fwd[0], a.z + t * fwd[2]
+    else:
+        x, z = a.x, a.z
+    k = len(recep.children) - 1
+    x += 0.08 * math.cos(2.4 * k) * (k > 0)
+    z += 0.08 * math.sin(2.4 * k) * (k > 0)
+    mx = min(0.05, (hi[0] - lo[0]) / 2)
+    mz = min(0.05, (hi[2] - lo[2]) / 2)
+    x = min(max(x, lo[0] + mx), hi[0] - mx)
+    z = min(max(z, lo[2] + mz), hi[2] - mz)
+    _shift_tree(world, obj, (x - obj.position[0], y - obj.position[1], z - obj.position[2]))
 
 
 def _shift_tree(world: World, obj: SimObject, d: Vec3) -> None:

@@ -1,0 +1,57 @@
+"""`robogpt sim replay`: replay ALFRED expert low-level actions in the built-in simulator."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+app = typer.Typer(help="The built-in household simulator.", no_args_is_help=True)
+
+
+@app.callback()
+def _group() -> None:
+    """The built-in household simulator (ALFRED floor plans, AI2-THOR actions)."""
+
+
+@app.command("replay")
+def replay(
+    paths: list[Path] = typer.Argument(..., help="traj_data.json files, folders of them, .tar.zst archives of "
+                                       "them, or the shipped data/alfred_traj/*.jsonl.zst"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON object (per-file results + summary)"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="print only failures and the summary"),
+) -> None:
+    """Replay each trajectory's expert `plan.low_actions` from its initial state; report success and
+    the failures by cause, per input and in total: {"total", "success", "by_failure_cause"}."""
+    from rich.console import Console
+
+    from robogpt_simulator.backends.builtin import BuiltinSimulator
+    from robogpt_simulator.dataset import iter_traj_files
+    from robogpt_simulator.replay import as_dict, replay as run_replay, summarise
+
+    console = Console(stderr=as_json)
+    sim = BuiltinSimulator(render=False)
+    results, per_input = [], {}
+    for path in paths:
+        if not path.exists():
+            console.print(f"[red]no such file or folder: {path}[/red]")
+            raise typer.Exit(2)
+        mine = []
+        for name, traj in iter_traj_files(path):
+            result = run_replay(traj, name, sim)
+            mine.append(result)
+            if not as_json and (not quiet or not result.success):
+                mark = "[green]ok[/green]  " if result.success else "[red]FAIL[/red]"
+                console.print(f"{mark} {name}  steps={result.steps}" + (f"  cause={result.cause}" if result.cause else ""))
+        per_input[str(path)] = summarise(mine)
+        results += mine
+    summary = summarise(results)
+    if as_json:
+        typer.echo(json.dumps({"results": [as_dict(r) for r in results], "per_input": per_input,
+                               "summary": summary}, indent=1))
+    else:
+        if len(per_input) > 1:
+            for name, s in per_input.items():
+                console.print(f"{name}: {s['success']}/{s['total']} ({s['success_rate']:.1%})")
+        console.print_json(json.dumps(summary))
