@@ -29,8 +29,8 @@ def test_every_ontology_type_is_described():
     for entry in lex.values():
         assert entry.names[0] == split_name(entry.name)
         assert entry.kind and entry.gloss
-        assert set(entry.target_views) <= set(entry.candidate_views)
-        assert not set(entry.is_a) - set(entry.candidate_views)
+        assert set(entry.type_views) == {*entry.names, entry.kind}
+        assert set(entry.text_views) == {*entry.type_views, *entry.is_a}
 
 
 def test_kinds_group_stand_ins_and_isolate_the_rest():
@@ -41,5 +41,5 @@ def test_kinds_group_stand_ins_and_isolate_the_rest():
     assert {"Desk", "DiningTable", "CoffeeTable", "SideTable"} <= by_kind["table"]
     assert by_kind["drinking cup"] == {"Cup", "Mug"}
     assert by_kind["fork"] == {"Fork"} and by_kind["spoon"] == {"Spoon"}
-    # a type's is_a is never offered when it is the target: Fork's "cutlery" must not pull in a Spoon
-    assert "cutlery" not in lex["Fork"].target_views and "cutlery" in lex["Spoon"].candidate_views
+    # is_a only answers free text: "cutlery" finds a Spoon, the type Fork does not
+    assert "cutlery" in lex["Spoon"].text_views and "cutlery" not in lex["Spoon"].type_views

@@ -108,3 +108,20 @@ def test_case_scoring():
     s = score(cases, ["Y", "X", None])
     assert (s.accuracy, s.precision, s.abstain_recall, s.substitutions) == (0.3333, 0.5, 0.0, 2)
     assert score(cases[2:], [None]).precision is None
+
+
+def test_no_type_stands_in_for_another_kind(service):
+    """Ontology-wide audit: with every other type present, a type target is only ever replaced by a
+    type of its own kind, or by one listed here (all below 0.9) as a deliberate near-kind."""
+    lex = service.matcher.lexicon
+    near_kinds = {("HandTowel", "Towel"), ("Towel", "HandTowel")}
+    for target in lex:
+        r = run(service, target, [n for n in lex if n != target])
+        if r.replacement is not None and lex[r.replacement].kind != lex[target].kind:
+            assert (target, r.replacement) in near_kinds and r.similarity < 0.9, (target, r.replacement)
+
+
+def test_free_text_reaches_broader_categories(service):
+    assert run(service, "cutlery", ["Spoon", "Plate", "Bowl"]).replacement == "Spoon"
+    assert run(service, "curtain", ["ShowerCurtain", "Towel"]).replacement == "ShowerCurtain"
+    assert run(service, "Curtains", ["ShowerCurtain", "Towel"]).replacement is None  # the window kind

@@ -7,8 +7,9 @@ represented by several short phrases, its *views*:
 - `kind`: the class within which things stand in for each other ("table" for Desk and DiningTable);
 - `is_a`: broader categories ("fruit", "seat") that a free-text target may name.
 
-A target that is itself a type is compared through its names and kind only; a free-text target is
-compared as written. A candidate offers its names, kind and is_a. See docs/replan.md for why.
+A target that is an ontology type is compared, through its names and kind, with each candidate's
+names and kind; a free-text target is compared, as written, with each candidate's names, kind and
+is_a. See docs/replan.md for why.
 """
 
 from __future__ import annotations
@@ -50,14 +51,14 @@ class TypeEntry:
         return tuple(dict.fromkeys((split_name(self.name), *self.aliases)))
 
     @property
-    def target_views(self) -> tuple[str, ...]:
-        """What this type is called when it is the thing looked for: names and kind."""
+    def type_views(self) -> tuple[str, ...]:
+        """What this type is called, compared with a target that is a type: names and kind."""
         return tuple(dict.fromkeys((*self.names, self.kind)))
 
     @property
-    def candidate_views(self) -> tuple[str, ...]:
-        """What a present object of this type can be called: names, kind and broader categories."""
-        return tuple(dict.fromkeys((*self.target_views, *self.is_a)))
+    def text_views(self) -> tuple[str, ...]:
+        """What a present object of this type can be called by free text: names, kind, is_a."""
+        return tuple(dict.fromkeys((*self.type_views, *self.is_a)))
 
 
 class LexiconError(ValueError):

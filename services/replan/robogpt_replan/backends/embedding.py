@@ -24,8 +24,8 @@ class EmbeddingMatcher:
         self.lexicon = lexicon if lexicon is not None else load_lexicon()
         self._ready = False
         self._views = np.zeros((0, 0), dtype=np.float32)
-        self._target_rows: dict[str, np.ndarray] = {}
-        self._cand_rows: dict[str, np.ndarray] = {}
+        self._type_rows: dict[str, np.ndarray] = {}
+        self._text_rows: dict[str, np.ndarray] = {}
         self._gloss = np.zeros((0, 0), dtype=np.float32)
         self._gloss_row: dict[str, int] = {}
 
@@ -37,11 +37,11 @@ class EmbeddingMatcher:
         """Load the model and embed every phrase of every ontology type (blocking, seconds)."""
         if not self.embedder.loaded:
             self.embedder.load()
-        phrases = list(dict.fromkeys(p for e in self.lexicon.values() for p in e.candidate_views))
+        phrases = list(dict.fromkeys(p for e in self.lexicon.values() for p in e.text_views))
         index = {p: i for i, p in enumerate(phrases)}
         self._views = self.embedder.pin(phrases)
-        self._target_rows = {n: np.array([index[p] for p in e.target_views]) for n, e in self.lexicon.items()}
-        self._cand_rows = {n: np.array([index[p] for p in e.candidate_views]) for n, e in self.lexicon.items()}
+        self._type_rows = {n: np.array([index[p] for p in e.type_views]) for n, e in self.lexicon.items()}
+        self._text_rows = {n: np.array([index[p] for p in e.text_views]) for n, e in self.lexicon.items()}
         names = list(self.lexicon)
         self._gloss = self.embedder.pin([f"{e.names[0]}: {e.gloss}" for e in self.lexicon.values()])
         self._gloss_row = {n: i for i, n in enumerate(names)}
@@ -58,12 +58,14 @@ class EmbeddingMatcher:
         if not query.candidates:
             return []
         phrase = self.target_phrase(query)
-        if phrase is None:
-            a = self._views[self._target_rows[query.target_type]]
-        else:
+        if phrase is None:  # a type: its names and kind against each candidate's names and kind
+            a = self._views[self._type_rows[query.target_type]]
+            views = self._type_rows
+        else:  # free text: as written, against each candidate's names, kind and is_a
             a = target_vec if target_vec is not None else self.embedder.encode([phrase])
+            views = self._text_rows
         cands = query.candidates
-        rows = [self._cand_rows[c] for c in cands]
+        rows = [views[c] for c in cands]
         offsets = np.cumsum([0] + [len(r) for r in rows[:-1]])
         per_view = (a @ self._views[np.concatenate(rows)].T).max(axis=0)
         best = np.maximum.reduceat(per_view, offsets)

@@ -5,9 +5,9 @@
 #   aliases: other names for the same thing ("couch" for Sofa); the split type name is added by code.
 #   kind:    the class within which things stand in for each other in a household task: a Desk and a
 #            DiningTable are both a "table"; a Fork has no stand-in, so its kind is just "fork".
-#   is_a:    broader categories a person may name instead ("fruit", "seat"). A candidate offers
-#            them, a target never does: asking for "cutlery" may be answered by a Spoon, but asking
-#            for a Fork is not asking for any cutlery.
+#   is_a:    broader categories a person may name instead ("fruit", "seat"). Matched only when the
+#            target is free text: asking for "cutlery" may be answered by a Spoon, but asking for the
+#            type Fork is not asking for any cutlery, and the type Curtains is not any curtain.
 #   gloss:   a short generic description (documentation, and the "gloss" representation in the sweep).
 AlarmClock: {aliases: [alarm clock, clock], kind: clock, is_a: [timepiece], gloss: a small bedside clock that rings an alarm}
 Apple: {aliases: [apple], kind: apple, is_a: [fruit, food, produce], gloss: a round red or green fruit}
@@ -35,7 +35,7 @@ CoffeeMachine: {aliases: [coffee machine, coffee maker], kind: coffee maker, is_
 CounterTop: {aliases: [countertop, counter, kitchen counter], kind: counter, is_a: [work surface], gloss: the flat work surface on top of kitchen or bathroom cabinets}
 CreditCard: {aliases: [credit card, card, bank card], kind: card, is_a: [personal item], gloss: a plastic payment card}
 Cup: {aliases: [cup, drinking cup], kind: drinking cup, is_a: [drinking vessel, tableware], gloss: a small open vessel to drink from}
-Curtains: {aliases: [curtains, curtain, drapes], kind: window covering, is_a: [window covering], gloss: fabric hung to cover a window}
+Curtains: {aliases: [curtains, window curtains, drapes], kind: window covering, is_a: [window covering], gloss: fabric hung to cover a window}
 Desk: {aliases: [desk, writing desk], kind: table, is_a: [table, work surface, furniture], gloss: a table for writing or working at}
 DeskLamp: {aliases: [desk lamp, table lamp], kind: lamp, is_a: [lamp, light], gloss: a small electric lamp for a desk or table}
 DishSponge: {aliases: [dish sponge, sponge, scrubber], kind: sponge, is_a: [cleaning tool], gloss: a sponge for washing dishes}
@@ -99,7 +99,7 @@ StoveKnob: {aliases: [stove knob, burner knob], kind: knob, is_a: [control], glo
 DiningTable: {aliases: [dining table, kitchen table], kind: table, is_a: [table, furniture], gloss: a table to eat meals at}
 CoffeeTable: {aliases: [coffee table], kind: table, is_a: [table, furniture], gloss: a low table in front of a sofa}
 SideTable: {aliases: [side table, end table, nightstand, bedside table], kind: table, is_a: [table, furniture], gloss: a small table beside a sofa or bed}
-TeddyBear: {aliases: [teddy bear, stuffed animal, teddy], kind: toy, is_a: [toy], gloss: a soft stuffed toy bear}
+TeddyBear: {aliases: [teddy bear, stuffed animal, teddy], kind: stuffed toy, is_a: [toy], gloss: a soft stuffed toy bear}
 Television: {aliases: [television, tv, tv set], kind: television, is_a: [electronic device], gloss: a screen for watching programmes}
 TennisRacket: {aliases: [tennis racket, racket], kind: racket, is_a: [sports equipment], gloss: a strung racket for hitting a tennis ball}
 TissueBox: {aliases: [tissue box, tissues, box of tissues], kind: tissues, is_a: [paper product], gloss: a box of paper tissues}
@@ -118,7 +118,7 @@ WateringCan: {aliases: [watering can], kind: watering can, is_a: [gardening tool
 Window: {aliases: [window], kind: window, is_a: [wall fixture], gloss: a glass opening in a wall}
 WineBottle: {aliases: [wine bottle], kind: bottle, is_a: [bottle, container], gloss: a glass bottle for wine}
 AppleSliced: {aliases: [apple slice, sliced apple, slice of apple], kind: apple slice, is_a: [fruit, food], gloss: a slice cut from an apple}
-BreadSliced: {aliases: [bread slice, slice of bread, sliced bread], kind: bread slice, is_a: [bread, food], gloss: a slice cut from a loaf of bread}
+BreadSliced: {aliases: [bread slice, slice of bread, sliced bread], kind: bread slice, is_a: [food], gloss: a slice cut from a loaf of bread}
 LettuceSliced: {aliases: [lettuce slice, sliced lettuce, shredded lettuce], kind: lettuce slice, is_a: [vegetable, food], gloss: a slice cut from a lettuce}
 PotatoSliced: {aliases: [potato slice, sliced potato, slice of potato], kind: potato slice, is_a: [vegetable, food], gloss: a slice cut from a potato}
 TomatoSliced: {aliases: [tomato slice, sliced tomato, slice of tomato], kind: tomato slice, is_a: [vegetable, food], gloss: a slice cut from a tomato}
