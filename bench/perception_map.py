@@ -4,9 +4,10 @@ Frames are ray-cast from a synthetic room (walls, furniture, small objects; robo
 synthetic) at 24 poses, then applied in turn to one map with every large ALFRED type as a channel
 plus a goal family (C = 58). Printed: the map update alone (the issue's target: <= 20 ms), then
 the other per-frame work of POST /frames: decoding the frame's PNG/float32 payloads and the
-Redis state codec (zstd + packbits, both ways).
+Redis state codec (zstd + packbits, both ways). With the `learned` extra installed it also times
+the learned backend (both networks, RGB -> classes + depth at 300 x 300; target <= 150 ms).
 
-    python bench/perception_map.py [--frames 24] [--repeat 5]
+    python bench/perception_map.py [--frames 24] [--repeat 5] [--no-learned]
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from robogpt_shared import geometry as g  # noqa: E402
 from robogpt_shared.contracts.perception import FrameRequest  # noqa: E402
 
 TARGET_MS = 20.0
+LEARNED_TARGET_MS = 150.0
 
 
 def room() -> list[Box]:
@@ -54,6 +56,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=24)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--no-learned", action="store_true", help="skip timing the learned backend")
     args = parser.parse_args()
     cv2.setNumThreads(1)
     boxes = room()
@@ -102,6 +105,28 @@ def main() -> None:
     print(line("state codec (zstd packbits, r+w)", codec_ms))
     print(line("per-frame total (sum of medians)", [statistics.median(update_ms) + statistics.median(decode_ms)
                                                     + statistics.median(codec_ms)], TARGET_MS))
+    if not args.no_learned:
+        learned_ms = time_learned(requests)
+        if learned_ms:
+            print(line("learned inference (seg + depth)", learned_ms, LEARNED_TARGET_MS))
+
+
+def time_learned(requests: list[FrameRequest]) -> list[float] | None:
+    try:
+        from robogpt_perception.backends.learned import LearnedBackend
+    except ImportError:
+        print("learned backend: torch not installed (pip install robogpt-perception[learned])")
+        return None
+    backend = LearnedBackend(threads=1)
+    backend.warm_up()
+    frames = [decode_frame(r) for r in requests]
+    backend.perceive(frames[0])
+    out = []
+    for frame in frames * 3:
+        t = time.perf_counter()
+        backend.perceive(frame)
+        out.append((time.perf_counter() - t) * 1000)
+    return out
 
 
 if __name__ == "__main__":

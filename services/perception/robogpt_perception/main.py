@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import asyncio
+from pathlib import Path
+
 from fastapi import FastAPI
 from redis.asyncio import Redis
 
@@ -20,7 +23,14 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
     settings = settings or PerceptionSettings()
     redis = Redis.from_url(settings.redis_url)
     store = RedisMapStore(redis, prefix=settings.key_prefix, ttl_s=settings.map_ttl_s)
-    service = PerceptionService(settings, store, build_backend(settings.backend))
+    backend = build_backend(
+        settings.backend, threads=settings.learned_threads,
+        weights_dir=Path(settings.learned_weights_dir) if settings.learned_weights_dir else None,
+    )
+    service = PerceptionService(settings, store, backend)
+
+    async def startup() -> None:
+        await asyncio.to_thread(backend.warm_up)
 
     async def shutdown() -> None:
         await redis.aclose()
@@ -31,6 +41,7 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
         settings=settings,
         routers=[build_router(service)],
         readiness=[ReadinessCheck("redis", store.ping)],
+        startup=startup,
         shutdown=shutdown,
         description="Segmentation and depth into the episode's global semantic map (RoboSkill's eyes).",
     )

@@ -15,7 +15,9 @@ class PerceptionSettings(ServiceSettings):
     redis_url: str = "redis://127.0.0.1:6379/0"
     key_prefix: str = "robogpt:perception:map:"
     map_ttl_s: int = Field(24 * 3600, ge=1)
-    backend: Literal["gt"] = "gt"
+    backend: Literal["gt", "learned"] = "gt"
+    learned_weights_dir: str | None = Field(None, description="default: the weights shipped in the package")
+    learned_threads: int = Field(1, ge=1, le=64)
     # the map (see docs/perception.md): M x M cells of `resolution` metres around the origin
     resolution: float = Field(0.05, gt=0.0)
     map_size: int = Field(480, ge=16, le=2048)

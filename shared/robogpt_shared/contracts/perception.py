@@ -14,7 +14,7 @@ from pydantic import Field
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.geometry import FRAME_SIZE, Pose
-from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound
+from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound, Unavailable
 
 MAP_CHANNEL_OBSTACLE = "obstacle"
 MAP_CHANNEL_EXPLORED = "explored"
@@ -81,6 +81,12 @@ class PoseOffMap(InvalidInput):
 
 class UnknownObjectType(InvalidInput):
     code = "unknown_object_type"
+
+
+class ModelNotLoaded(Unavailable):
+    """The `learned` backend is still loading its networks (readiness is false meanwhile)."""
+
+    code = "model_not_loaded"
 
 
 class CreateMapRequest(Contract):

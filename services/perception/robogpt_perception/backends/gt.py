@@ -11,6 +11,9 @@ from robogpt_perception.semantic_map import Observation
 class GroundTruthBackend:
     name = "gt"
 
+    def warm_up(self) -> None:
+        return None
+
     def perceive(self, frame: Frame) -> Observation:
         missing = [n for n, v in (("depth", frame.depth), ("segmentation", frame.segmentation)) if v is None]
         if missing:

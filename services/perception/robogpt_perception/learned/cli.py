@@ -1,0 +1,67 @@
+"""Typer commands for the `robogpt` CLI (registered by robogpt_cli):
+
+    robogpt train perception [--epochs 10] [--minutes 18] [--out DIR]
+    robogpt perception eval [--json] [--weights DIR]
+
+Heavy imports (torch, the simulator) happen inside the commands.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+app = typer.Typer(help="Perception: the learned backend's networks.", no_args_is_help=True)
+
+
+def train_perception(
+    out: Path = typer.Option(None, help="weights folder (default: the package's learned/weights)"),
+    epochs: int = typer.Option(10, min=1),
+    minutes: float = typer.Option(18.0, min=0.1, help="wall-clock budget for training"),
+    views: int = typer.Option(3, min=1, help="rendered views per training world"),
+    seed: int = typer.Option(0),
+    threads: int = typer.Option(1, min=1),
+) -> None:
+    """Render frames with the built-in simulator, train both networks, evaluate on held-out plans."""
+    from robogpt_perception.learned.evaluate import evaluate
+    from robogpt_perception.learned.model import default_weights_dir
+    from robogpt_perception.learned.train import TrainConfig, train
+
+    out = out or default_weights_dir()
+    card = train(out, TrainConfig(views_per_world=views, epochs=epochs, minutes=minutes, seed=seed, threads=threads),
+                 log=typer.echo)
+    result = evaluate(out, threads=threads)
+    card["eval"] = {k: result[k] for k in ("frames", "floor_plans", "miou", "pixel_accuracy", "depth_abs_rel")}
+    (out / "card.json").write_text(json.dumps({**json.loads((out / "card.json").read_text()), "eval": card["eval"]},
+                                              indent=2) + "\n")
+    typer.echo(json.dumps(card["eval"]))
+
+
+@app.command("eval")
+def eval_command(
+    as_json: bool = typer.Option(False, "--json", help="print the full result as JSON"),
+    weights: Path = typer.Option(None, help="weights folder (default: the package's)"),
+    views: int = typer.Option(2, min=1, help="views per held-out world"),
+    max_worlds: int = typer.Option(None, min=1, help="evaluate on the first N held-out worlds only"),
+    threads: int = typer.Option(1, min=1),
+) -> None:
+    """mIoU, per-class IoU and depth abs-rel of the learned backend on held-out floor plans."""
+    from robogpt_perception.learned.evaluate import evaluate
+
+    result = evaluate(weights, views_per_world=views, max_worlds=max_worlds, threads=threads)
+    if as_json:
+        typer.echo(json.dumps(result, indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    console.print(f"held-out floor plans: {result['floor_plans']}, frames: {result['frames']}")
+    console.print(f"mIoU {result['miou']:.3f}   pixel accuracy {result['pixel_accuracy']:.3f}   "
+                  f"depth abs-rel {result['depth_abs_rel']:.3f}   {result['ms_per_frame']} ms/frame")
+    table = Table("class", "IoU")
+    for name, iou in result["per_class_iou"].items():
+        table.add_row(name, f"{iou:.3f}")
+    console.print(table)

@@ -1,0 +1,98 @@
+"""Train the `learned` backend's two networks on simulator frames (`robogpt train perception`).
+
+Random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam with a cosine
+schedule; cross-entropy on classes, L1 on log-depth. CPU, one thread by default, bounded by
+`epochs` and by `minutes`. The result is written as safetensors + card.json (see model.py).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from robogpt_perception.learned.model import MIN_DEPTH, TinyUNet, classes, normalise, save
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    views_per_world: int = 3
+    epochs: int = 10
+    minutes: float = 15.0
+    batch: int = 16
+    crop: int = 96
+    lr: float = 3e-3
+    seed: int = 0
+    threads: int = 1
+    max_worlds: int | None = None
+
+
+def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print) -> dict:
+    import torch
+    from torch.nn import functional as F
+
+    from robogpt_perception.learned.data import build
+
+    torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    start = time.perf_counter()
+    data = build(held_out=False, views_per_world=cfg.views_per_world, seed=cfg.seed, max_worlds=cfg.max_worlds)
+    log(f"rendered {len(data)} training frames from {len(set(data.floor_plans))} floor plans "
+        f"in {time.perf_counter() - start:.0f} s")
+    rgb = torch.from_numpy(data.rgb)
+    log_depth = torch.from_numpy(np.log(np.maximum(data.depth, MIN_DEPTH)))
+    labels = torch.from_numpy(data.labels.astype(np.int64))
+    seg, depth = TinyUNet(len(classes())), TinyUNet(1)
+    params = list(seg.parameters()) + list(depth.parameters())
+    opt = torch.optim.Adam(params, lr=cfg.lr)
+    steps_per_epoch = math.ceil(len(data) / cfg.batch)
+    total = steps_per_epoch * cfg.epochs
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=cfg.lr, total_steps=total, pct_start=0.1)
+    rng = np.random.default_rng(cfg.seed)
+    side = data.rgb.shape[1]
+    deadline = start + cfg.minutes * 60
+    step = 0
+    history = []
+    for epoch in range(cfg.epochs):
+        order = rng.permutation(len(data))
+        seg_sum = depth_sum = 0.0
+        for b in range(steps_per_epoch):
+            idx = torch.from_numpy(order[b * cfg.batch:(b + 1) * cfg.batch])
+            r0, c0 = (int(v) * 2 for v in rng.integers(0, (side - cfg.crop) // 2 + 1, 2))  # even: outputs align
+            sl = (idx, slice(r0, r0 + cfg.crop), slice(c0, c0 + cfg.crop))
+            x = normalise(rgb[sl])
+            y = labels[sl][:, ::2, ::2]
+            z = log_depth[sl][:, ::2, ::2]
+            if rng.random() < 0.5:
+                x, y, z = x.flip(-1), y.flip(-1), z.flip(-1)
+            seg_loss = F.cross_entropy(seg(x), y)
+            depth_loss = (depth(x)[:, 0] - z).abs().mean()
+            opt.zero_grad()
+            (seg_loss + depth_loss).backward()
+            opt.step()
+            if step < total - 1:
+                sched.step()
+            step += 1
+            seg_sum += float(seg_loss.detach())
+            depth_sum += float(depth_loss.detach())
+            if time.perf_counter() > deadline:
+                break
+        n = b + 1
+        history.append({"epoch": epoch + 1, "steps": n, "seg_loss": round(seg_sum / n, 4),
+                        "log_depth_l1": round(depth_sum / n, 4)})
+        log(f"epoch {epoch + 1}: ce {seg_sum / n:.3f}  log-depth L1 {depth_sum / n:.3f}  "
+            f"({time.perf_counter() - start:.0f} s)")
+        if time.perf_counter() > deadline:
+            log("time budget reached")
+            break
+    card = {"trained_on": "robogpt_simulator box renderer; ALFRED train_sample500 + valid_seen scenes, "
+                          "floor plans whose number is not a multiple of 5",
+            "train_frames": len(data), "train_floor_plans": len(set(data.floor_plans)), "steps": step,
+            "seconds": round(time.perf_counter() - start), "config": asdict(cfg), "history": history}
+    save(seg.eval(), depth.eval(), out_dir, card)
+    log(f"wrote {out_dir}")
+    return card
