@@ -159,3 +159,9 @@ def test_unknown_episode_bad_id_and_malformed_json(client):
     assert client.get("/episodes/bad%20id/map").json()["error"]["code"] == "invalid_episode_id"
     r = client.post("/episodes/ghost/frames", content=b"{not json", headers={"Content-Type": "application/json"})
     assert r.status_code == 400 and r.json()["error"]["code"] == "malformed_json"
+
+
+def test_metrics_count_map_updates(client, episode):
+    text = client.get("/metrics").text
+    assert "perception_map_update_seconds_count 1.0" in text
+    assert "perception_map_conflicts_total 0.0" in text

@@ -6,6 +6,7 @@ import asyncio
 from pathlib import Path
 
 from fastapi import FastAPI
+from prometheus_client import CollectorRegistry
 from redis.asyncio import Redis
 
 from robogpt_shared.kit.app import create_service_app
@@ -14,7 +15,7 @@ from robogpt_shared.kit.health import ReadinessCheck
 from robogpt_perception import __version__
 from robogpt_perception.api import build_router
 from robogpt_perception.backends import build_backend
-from robogpt_perception.service import PerceptionService
+from robogpt_perception.service import PerceptionMetrics, PerceptionService
 from robogpt_perception.settings import PerceptionSettings
 from robogpt_perception.store import RedisMapStore
 
@@ -27,7 +28,8 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
         settings.backend, threads=settings.learned_threads,
         weights_dir=Path(settings.learned_weights_dir) if settings.learned_weights_dir else None,
     )
-    service = PerceptionService(settings, store, backend)
+    registry = CollectorRegistry()  # the service's own collectors, served beside the kit's on /metrics
+    service = PerceptionService(settings, store, backend, PerceptionMetrics(registry))
 
     async def startup() -> None:
         await asyncio.to_thread(backend.warm_up)
@@ -35,7 +37,7 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
     async def shutdown() -> None:
         await redis.aclose()
 
-    return create_service_app(
+    app = create_service_app(
         name="perception",
         version=__version__,
         settings=settings,
@@ -45,3 +47,15 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
         shutdown=shutdown,
         description="Segmentation and depth into the episode's global semantic map (RoboSkill's eyes).",
     )
+    app.state.metrics_registry.register(_Forward(registry))
+    return app
+
+
+class _Forward:
+    """A collector that yields another registry's metrics, so /metrics shows both."""
+
+    def __init__(self, registry: CollectorRegistry) -> None:
+        self.registry = registry
+
+    def collect(self):  # noqa: ANN201 - the prometheus_client collector protocol
+        return self.registry.collect()

@@ -11,10 +11,12 @@ import asyncio
 import base64
 import random
 import re
+import time
 import weakref
 import zlib
 
 import numpy as np
+from prometheus_client import CollectorRegistry, Counter, Histogram
 
 from robogpt_shared.contracts.perception import (
     CreateMapRequest,
@@ -49,11 +51,24 @@ def check_episode_id(episode_id: str) -> str:
     return episode_id
 
 
+class PerceptionMetrics:
+    """Prometheus collectors of the frame path (registered in the app's registry by main.py)."""
+
+    def __init__(self, registry: CollectorRegistry) -> None:
+        self.perceive = Histogram("perception_backend_seconds", "backend time per frame", registry=registry,
+                                  buckets=(0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.15, 0.25, 0.5, 1))
+        self.update = Histogram("perception_map_update_seconds", "map update time per frame", registry=registry,
+                                buckets=(0.002, 0.005, 0.01, 0.015, 0.02, 0.03, 0.05, 0.1, 0.25))
+        self.conflicts = Counter("perception_map_conflicts_total", "lost check-and-set races", registry=registry)
+
+
 class PerceptionService:
-    def __init__(self, settings: PerceptionSettings, store: RedisMapStore, backend: PerceptionBackend) -> None:
+    def __init__(self, settings: PerceptionSettings, store: RedisMapStore, backend: PerceptionBackend,
+                 metrics: PerceptionMetrics | None = None) -> None:
         self.settings = settings
         self.store = store
         self.backend = backend
+        self.metrics = metrics or PerceptionMetrics(CollectorRegistry())
         # frames of one episode are applied one at a time within a replica; across replicas the
         # Redis check-and-set decides, and the loser re-applies its frame to the winner's map
         self._locks: weakref.WeakValueDictionary[str, asyncio.Lock] = weakref.WeakValueDictionary()
@@ -113,7 +128,9 @@ class PerceptionService:
     async def process_frame(self, episode_id: str, req: FrameRequest) -> FrameResponse:
         check_episode_id(episode_id)
         frame = decode_frame(req)
+        t = time.perf_counter()
         observation = await asyncio.to_thread(self.backend.perceive, frame)
+        self.metrics.perceive.observe(time.perf_counter() - t)
         lock = self._locks.setdefault(episode_id, asyncio.Lock())
         async with lock:
             for attempt in range(self.settings.cas_retries):
@@ -122,6 +139,7 @@ class PerceptionService:
                 update = await asyncio.to_thread(self._apply, record, frame, observation)
                 if await self.store.save(record, expected_version=expected):
                     return self._frame_response(record.meta, frame, update)
+                self.metrics.conflicts.inc()
                 await asyncio.sleep(random.uniform(0, 0.005 * 2**min(attempt, 6)))
         raise MapConflict(f"map of episode {episode_id!r} kept changing; frame not applied",
                           detail={"retries": self.settings.cas_retries})
@@ -137,7 +155,9 @@ class PerceptionService:
                 f"(x in {origin[0] - half:.2f}..{origin[0] + half:.2f}, z in {origin[1] - half:.2f}..{origin[1] + half:.2f})",
                 detail={"pose": [frame.pose.x, frame.pose.z], "origin": list(origin), "half_extent_m": half},
             )
+        t = time.perf_counter()
         update = smap.integrate(obs, frame.pose)
+        self.metrics.update.observe(time.perf_counter() - t)
         types = dict(meta.types)
         for typ, pixels in update.type_pixels.items():
             old = types.get(typ)
