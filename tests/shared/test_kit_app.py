@@ -151,3 +151,11 @@ def test_service_error_registry_maps_codes():
     assert error_class_for("conflict", 409) is Conflict
     assert error_class_for("never_heard_of", 404) is NotFound
     assert error_class_for("never_heard_of", 418) is ServiceError
+
+
+def test_oversized_body_answer_carries_the_request_id():
+    app, _ = make_app(limit=64)
+    with TestClient(app) as c:
+        r = c.post("/echo", json={"text": "x" * 200}, headers={"X-Request-ID": "big-1"})
+    assert r.status_code == 413 and r.headers["X-Request-ID"] == "big-1"
+    assert r.json()["error"]["request_id"] == "big-1"

@@ -146,6 +146,8 @@ def create_service_app(
     )
     app.state.metrics_registry = registry  # services add their own collectors here
 
+    app.add_middleware(_BodyLimit, limit=settings.max_body_bytes)  # inside the request context below
+
     @app.middleware("http")
     async def request_context(request: Request, call_next: Callable[[Request], Awaitable[Response]]) -> Response:
         rid = _request_id(request)
@@ -171,8 +173,6 @@ def create_service_app(
             return response
         finally:
             request_id_var.reset(token)
-
-    app.add_middleware(_BodyLimit, limit=settings.max_body_bytes)
 
     @app.exception_handler(ServiceError)
     async def on_service_error(_: Request, exc: ServiceError) -> JSONResponse:
