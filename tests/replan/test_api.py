@@ -38,10 +38,11 @@ def test_sliced_steps_follow_their_parent(client):
     body = {"target": "Knife", "candidates": [{"object_type": "ButterKnife"}], "plan": PLAN}
     out = client.post("/replan", json=body).json()
     assert out["replacement"] == "ButterKnife" and out["replaced_steps"] == [0, 1, 4]
-    body = {"target": "Potato", "candidates": [{"object_type": "Potato"}],
-            "plan": [{"action": "Slice", "object": "Potato"}, {"action": "Pickup", "object": "PotatoSliced"}]}
-    out = client.post("/replan", json=body).json()
-    assert out["replaced_steps"] == [0, 1] and out["plan"][1]["object"] == "PotatoSliced"
+    body = {"target": "Lettuce", "candidates": [{"object_type": "Lettuce"}],
+            "plan": [{"action": "Slice", "object": "Lettuce"}, {"action": "Pickup", "object": "LettuceSliced"}]}
+    out = client.post("/replan", json=body).json()  # the target itself is there: nothing to rewrite
+    assert (out["replacement"], out["similarity"], out["replaced_steps"]) == ("Lettuce", 1.0, [])
+    assert out["plan"] == body["plan"]
 
 
 def test_abstention_leaves_the_plan_unchanged(client):

@@ -74,7 +74,8 @@ class ReplanService:
                 types[name] = max(types.get(name, 0), c.pixels or 0)
         if unknown:
             raise UnknownCandidateType(
-                f"{len(unknown)} candidate(s) name no ontology type", detail={"unknown": unknown[:20]}
+                f"{len(unknown)} candidate(s) name no ontology type",
+                detail={"unknown": list(dict.fromkeys(unknown))[:20]},
             )
         return Query(
             target=request.target,
@@ -100,7 +101,7 @@ class ReplanService:
         plan, changed = None, []
         if request.plan is not None:
             plan = list(request.plan)
-            if decision.replacement and query.target_type:
+            if decision.replacement and query.target_type and decision.replacement != query.target_type:
                 plan, changed = rewrite_plan(plan, query.target_type, decision.replacement)
         return ReplanResponse(
             target=query.target,
