@@ -1,0 +1,48 @@
+"""End to end with the built-in simulator (in process): its rendered frames, through
+`frame_request`, map what it reports as visible."""
+
+import uuid
+
+import pytest
+
+pytest.importorskip("robogpt_simulator", reason="needs the built-in simulator package")
+
+from robogpt_simulator.dataset import load_split  # noqa: E402
+from robogpt_simulator.inprocess import InProcessSimulatorClient  # noqa: E402
+
+from robogpt_perception.backends import build_backend  # noqa: E402
+from robogpt_perception.service import PerceptionService  # noqa: E402
+from robogpt_perception.settings import PerceptionSettings  # noqa: E402
+from robogpt_perception.store import RedisMapStore  # noqa: E402
+from robogpt_shared.clients.perception import frame_request  # noqa: E402
+from robogpt_shared.contracts.perception import CreateMapRequest  # noqa: E402
+from robogpt_shared.contracts.simulator import Action, ResetRequest  # noqa: E402
+
+
+async def test_simulator_frames_map_the_objects_it_reports_visible(redis_url):
+    from redis.asyncio import Redis
+
+    settings = PerceptionSettings(redis_url=redis_url, key_prefix=f"test:{uuid.uuid4().hex}:", confirm_pixels=1)
+    redis = Redis.from_url(redis_url)
+    service = PerceptionService(settings, RedisMapStore(redis, prefix=settings.key_prefix, ttl_s=60),
+                                build_backend("gt"))
+    sim = InProcessSimulatorClient()
+    try:
+        trajectory = sorted(load_split("valid_seen"))[0]
+        reset = await sim.reset(ResetRequest(trajectory_id=trajectory))
+        scene = reset.scene
+        await service.create_map("sim", CreateMapRequest(scene=scene, targets=[reset.goal.object_type]))
+        observations = [reset.observation]
+        for _ in range(3):
+            observations.append((await sim.step(reset.episode_id, Action(action="RotateRight"))).observation)
+        seen, inventory = set(), set()
+        for obs in observations:
+            response = await service.process_frame("sim", frame_request(obs))
+            seen |= {o.object_type for o in obs.visible_objects}
+            inventory = set(response.inventory)
+        assert seen and seen <= inventory | {"Floor"}
+        state = await service.get_map("sim")
+        assert state.frames == 4 and {o.object_type for o in state.objects}
+    finally:
+        await sim.aclose()
+        await redis.aclose()
