@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import typer
 
-from robogpt_cli.commands import demo, stack
+from robogpt_cli.commands import demo, plan, replan, sim, stack
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, help="RoboGPT: plan, act, re-plan — on a CPU.")
 app.command()(stack.up)
 app.command()(stack.down)
 app.command()(stack.status)
 app.command()(demo.demo)
+app.add_typer(plan.app, name="plan")
+app.add_typer(replan.app, name="replan")
+app.add_typer(sim.app, name="sim")
 
 if __name__ == "__main__":
     app()
