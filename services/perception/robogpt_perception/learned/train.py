@@ -1,8 +1,10 @@
 """Train the `learned` backend's two networks on simulator frames (`robogpt train perception`).
 
-Random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam with a cosine
-schedule; cross-entropy on classes, L1 on log-depth. CPU, one thread by default, bounded by
-`epochs` and by `minutes`. The result is written as safetensors + card.json (see model.py).
+Random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam; the learning rate
+warms up over the first 5% and then follows a cosine to zero over the run's progress, progress
+being the larger of steps done / steps planned and time spent / `minutes`, so a run cut short by
+its time budget still ends annealed. Cross-entropy on classes, L1 on log-depth. CPU, one thread
+by default. The result is written as safetensors + card.json (see model.py).
 """
 
 from __future__ import annotations
@@ -31,6 +33,12 @@ class TrainConfig:
     max_worlds: int | None = None
 
 
+def learning_rate(peak: float, progress: float, warmup: float = 0.05) -> float:
+    if progress < warmup:
+        return peak * (0.1 + 0.9 * progress / warmup)
+    return peak * 0.5 * (1 + math.cos(math.pi * min((progress - warmup) / (1 - warmup), 1.0)))
+
+
 def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print) -> dict:
     import torch
     from torch.nn import functional as F
@@ -51,11 +59,12 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
     opt = torch.optim.Adam(params, lr=cfg.lr)
     steps_per_epoch = math.ceil(len(data) / cfg.batch)
     total = steps_per_epoch * cfg.epochs
-    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=cfg.lr, total_steps=total, pct_start=0.1)
     rng = np.random.default_rng(cfg.seed)
     side = data.rgb.shape[1]
-    deadline = start + cfg.minutes * 60
+    train_start = time.perf_counter()
+    budget = max(cfg.minutes * 60 - (train_start - start), 1.0)
     step = 0
+    progress = 0.0
     history = []
     for epoch in range(cfg.epochs):
         order = rng.permutation(len(data))
@@ -71,23 +80,25 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
                 x, y, z = x.flip(-1), y.flip(-1), z.flip(-1)
             seg_loss = F.cross_entropy(seg(x), y)
             depth_loss = (depth(x)[:, 0] - z).abs().mean()
+            progress = max(step / total, (time.perf_counter() - train_start) / budget)
+            for group in opt.param_groups:
+                group["lr"] = learning_rate(cfg.lr, progress)
             opt.zero_grad()
             (seg_loss + depth_loss).backward()
             opt.step()
-            if step < total - 1:
-                sched.step()
             step += 1
             seg_sum += float(seg_loss.detach())
             depth_sum += float(depth_loss.detach())
-            if time.perf_counter() > deadline:
+            if progress >= 1.0:
                 break
         n = b + 1
         history.append({"epoch": epoch + 1, "steps": n, "seg_loss": round(seg_sum / n, 4),
                         "log_depth_l1": round(depth_sum / n, 4)})
         log(f"epoch {epoch + 1}: ce {seg_sum / n:.3f}  log-depth L1 {depth_sum / n:.3f}  "
             f"({time.perf_counter() - start:.0f} s)")
-        if time.perf_counter() > deadline:
-            log("time budget reached")
+        if progress >= 1.0:
+            if step < total:
+                log("time budget reached")
             break
     card = {"trained_on": "robogpt_simulator box renderer; ALFRED train_sample500 + valid_seen scenes, "
                           "floor plans whose number is not a multiple of 5",
