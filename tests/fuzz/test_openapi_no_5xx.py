@@ -28,7 +28,7 @@ def fuzz(app: FastAPI, *, max_examples: int = MAX_EXAMPLES, timeout: float = 180
         while client.get("/readyz").status_code != 200:
             assert time.monotonic() < deadline, client.get("/readyz").json()
             time.sleep(0.1)
-        schema = schemathesis.openapi.from_asgi("/openapi.json", app)
+        schema = schemathesis.openapi.from_dict(client.get("/openapi.json").json())
         for result in schema.get_all_operations():
             operation = result.ok()
             for mode in (GenerationMode.POSITIVE, GenerationMode.NEGATIVE):
@@ -64,3 +64,25 @@ def test_orchestrator_no_5xx(redis_url):
     app = create_app(OrchestratorSettings(redis_url=redis_url, redis_prefix=f"fz{uuid.uuid4().hex[:6]}",
                                           check_downstream=False))
     assert fuzz(app) > 100
+
+
+def test_planner_no_5xx():
+    from robogpt_planner.main import create_app
+    from robogpt_planner.settings import PlannerSettings
+
+    assert fuzz(create_app(PlannerSettings(default_backend="template"))) > 50
+
+
+def test_perception_no_5xx(redis_url):
+    from robogpt_perception.main import create_app
+    from robogpt_perception.settings import PerceptionSettings
+
+    app = create_app(PerceptionSettings(redis_url=redis_url, key_prefix=f"fz{uuid.uuid4().hex[:6]}:"))
+    assert fuzz(app, max_examples=15) > 50
+
+
+def test_simulator_no_5xx():
+    from robogpt_simulator.main import create_app
+    from robogpt_simulator.settings import SimulatorSettings
+
+    assert fuzz(create_app(SimulatorSettings()), max_examples=15) > 50
