@@ -18,19 +18,18 @@ import os
 for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(var, "1")
 
-import statistics  # noqa: E402
-import time  # noqa: E402
+import statistics
+import time
 
-import cv2  # noqa: E402
-import numpy as np  # noqa: E402
-
-from robogpt_perception.channels import choose_channels  # noqa: E402
-from robogpt_perception.frames import decode_frame  # noqa: E402
-from robogpt_perception.semantic_map import MapParams, Observation, SemanticMap  # noqa: E402
-from robogpt_perception.store import decode_grid, encode_grid  # noqa: E402
-from robogpt_perception.synthetic import Box, frame_payload, render  # noqa: E402
-from robogpt_shared import geometry as g  # noqa: E402
-from robogpt_shared.contracts.perception import FrameRequest  # noqa: E402
+import cv2
+import numpy as np
+from robogpt_perception.channels import choose_channels
+from robogpt_perception.frames import decode_frame
+from robogpt_perception.semantic_map import MapParams, Observation, SemanticMap
+from robogpt_perception.store import decode_grid, encode_grid
+from robogpt_perception.synthetic import Box, frame_payload, render
+from robogpt_shared import geometry as g
+from robogpt_shared.contracts.perception import FrameRequest
 
 TARGET_MS = 20.0
 LEARNED_TARGET_MS = 150.0

@@ -5,7 +5,6 @@ import base64
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
 from robogpt_perception.frames import decode_frame
 from robogpt_perception.synthetic import Box, frame_payload
 from robogpt_shared import geometry as g

@@ -7,7 +7,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from redis.asyncio import Redis
-
 from robogpt_perception.store import MapMeta, MapRecord, RedisMapStore, decode_grid, encode_grid
 
 

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from robogpt_perception.semantic_map import MapParams, Observation, SemanticMap
 from robogpt_perception.synthetic import Box, render
 from robogpt_shared import geometry as g

@@ -8,7 +8,6 @@ import cv2
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
-
 from robogpt_perception.main import create_app
 from robogpt_perception.settings import PerceptionSettings
 from robogpt_perception.synthetic import Box, frame_payload

@@ -4,7 +4,6 @@ import uuid
 
 import httpx
 import pytest
-
 from robogpt_perception.main import create_app
 from robogpt_perception.settings import PerceptionSettings
 from robogpt_perception.synthetic import Box, frame_payload

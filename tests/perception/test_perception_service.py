@@ -5,7 +5,6 @@ import uuid
 
 import pytest
 from redis.asyncio import Redis
-
 from robogpt_perception.backends import build_backend
 from robogpt_perception.service import PerceptionService
 from robogpt_perception.settings import PerceptionSettings

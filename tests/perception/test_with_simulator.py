@@ -7,16 +7,15 @@ import pytest
 
 pytest.importorskip("robogpt_simulator", reason="needs the built-in simulator package")
 
-from robogpt_simulator.dataset import load_split  # noqa: E402
-from robogpt_simulator.inprocess import InProcessSimulatorClient  # noqa: E402
-
-from robogpt_perception.backends import build_backend  # noqa: E402
-from robogpt_perception.service import PerceptionService  # noqa: E402
-from robogpt_perception.settings import PerceptionSettings  # noqa: E402
-from robogpt_perception.store import RedisMapStore  # noqa: E402
-from robogpt_shared.clients.perception import frame_request  # noqa: E402
-from robogpt_shared.contracts.perception import CreateMapRequest  # noqa: E402
-from robogpt_shared.contracts.simulator import Action, ResetRequest  # noqa: E402
+from robogpt_perception.backends import build_backend
+from robogpt_perception.service import PerceptionService
+from robogpt_perception.settings import PerceptionSettings
+from robogpt_perception.store import RedisMapStore
+from robogpt_shared.clients.perception import frame_request
+from robogpt_shared.contracts.perception import CreateMapRequest
+from robogpt_shared.contracts.simulator import Action, ResetRequest
+from robogpt_simulator.dataset import load_split
+from robogpt_simulator.inprocess import InProcessSimulatorClient
 
 
 async def test_simulator_frames_map_the_objects_it_reports_visible(redis_url):

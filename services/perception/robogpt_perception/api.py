@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response, status
-
 from robogpt_shared.contracts.perception import (
     CreateMapRequest,
     CreateMapResponse,

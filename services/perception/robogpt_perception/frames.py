@@ -8,7 +8,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from robogpt_shared import geometry
 from robogpt_shared.contracts.perception import (
     DuplicateInstance,
@@ -32,7 +31,7 @@ class Frame:
     step: int
 
 
-def _decode(kind: str, fn, *args):  # noqa: ANN001, ANN202 - a thin wrapper mapping codec errors
+def _decode(kind: str, fn, *args):
     try:
         return fn(*args)
     except geometry.FrameShapeError as exc:

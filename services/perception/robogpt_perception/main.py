@@ -8,7 +8,6 @@ from pathlib import Path
 from fastapi import FastAPI
 from prometheus_client import CollectorRegistry
 from redis.asyncio import Redis
-
 from robogpt_shared.kit.app import create_service_app
 from robogpt_shared.kit.health import ReadinessCheck
 
@@ -57,5 +56,5 @@ class _Forward:
     def __init__(self, registry: CollectorRegistry) -> None:
         self.registry = registry
 
-    def collect(self):  # noqa: ANN201 - the prometheus_client collector protocol
+    def collect(self):
         return self.registry.collect()

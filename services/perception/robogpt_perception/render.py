@@ -11,7 +11,6 @@ import math
 
 import cv2
 import numpy as np
-
 from robogpt_shared.geometry import Pose
 
 from robogpt_perception.semantic_map import N_BASE, SemanticMap

@@ -17,7 +17,6 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
-
 from robogpt_shared.geometry import Camera, Pose, unproject
 
 N_BASE = 2  # obstacle, explored

@@ -17,14 +17,13 @@ import zlib
 
 import numpy as np
 from prometheus_client import CollectorRegistry, Counter, Histogram
-
 from robogpt_shared.contracts.perception import (
     CreateMapRequest,
     CreateMapResponse,
     DeleteMapResponse,
-    InvalidEpisodeId,
     FrameRequest,
     FrameResponse,
+    InvalidEpisodeId,
     MapConflict,
     MapExists,
     MapObject,
@@ -33,6 +32,7 @@ from robogpt_shared.contracts.perception import (
     PoseOffMap,
     UnknownEpisode,
 )
+
 from robogpt_perception.backends import PerceptionBackend
 from robogpt_perception.channels import canonical_or_raise, choose_channels, scene_types
 from robogpt_perception.frames import Frame, decode_frame

@@ -16,7 +16,6 @@ import numpy as np
 import zstandard
 from pydantic import BaseModel, ConfigDict, Field
 from redis.asyncio import Redis
-
 from robogpt_shared.geometry import Pose
 
 MAP_SCHEMA_VERSION = 1

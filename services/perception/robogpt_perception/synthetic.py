@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from robogpt_shared import geometry as g
 
 FLOOR_ID = 1

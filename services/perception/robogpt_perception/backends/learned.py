@@ -11,7 +11,6 @@ import threading
 from pathlib import Path
 
 import numpy as np
-
 from robogpt_shared.contracts.perception import ModelNotLoaded
 
 from robogpt_perception.frames import Frame

@@ -48,7 +48,7 @@ def worlds(*, held_out: bool, splits: tuple[str, ...] = ("train_sample500", "val
                 yield episode_from_traj(raw).world
 
 
-def class_labels(seg: np.ndarray, ids: dict[int, str], world) -> np.ndarray:  # noqa: ANN001
+def class_labels(seg: np.ndarray, ids: dict[int, str], world) -> np.ndarray:
     index = {name: i for i, name in enumerate(classes())}
     lut = np.zeros(max(ids, default=0) + 1, dtype=np.uint8)
     for inst, object_id in ids.items():
@@ -56,7 +56,7 @@ def class_labels(seg: np.ndarray, ids: dict[int, str], world) -> np.ndarray:  # 
     return lut[seg]
 
 
-def render_views(world, n: int, rng: np.random.Generator, *, side: int | None = None):  # noqa: ANN001
+def render_views(world, n: int, rng: np.random.Generator, *, side: int | None = None):
     """n (rgb, depth, labels) views of one world; `side` downsamples by striding (nearest)."""
     from robogpt_simulator.render import render_frames
 

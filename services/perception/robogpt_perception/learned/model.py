@@ -11,10 +11,9 @@ from importlib import resources
 from pathlib import Path
 
 import torch
+from robogpt_shared.ontology.model import load_ontology
 from torch import nn
 from torch.nn import functional as F
-
-from robogpt_shared.ontology.model import load_ontology
 
 INPUT_SIDE = 150
 WIDTHS = (12, 24, 48, 64)
