@@ -96,3 +96,41 @@ def load_records(path: str | Path, limit: int | None = None) -> list[dict[str, A
         if limit is not None and len(records) >= limit:
             break
     return records
+
+
+def evaluate_match(matcher, records: Sequence[Mapping[str, Any]]) -> dict[str, Any]:  # noqa: ANN001
+    """Match measured on its own: each record's `subgoals` in order (one context per record) against
+    the labelled `steps` (one list of "Action Type" strings per subgoal).
+
+    Reports exact match per subgoal (all its steps right), first-step action and object accuracy,
+    and the share of whole records whose every subgoal matched.
+    """
+    from robogpt_planner.match import Context, MatchError  # noqa: PLC0415
+
+    n = exact = action_ok = object_ok = unmatched = whole = 0
+    for record in records:
+        ctx = Context()
+        all_ok = True
+        for subgoal, labels in zip(record["subgoals"], record["steps"], strict=True):
+            n += 1
+            try:
+                got = [s.text for s in matcher.match_subgoal(subgoal, ctx)]
+            except MatchError:
+                got = []
+                unmatched += 1
+            exact += got == labels
+            all_ok &= got == labels
+            if got and labels:
+                first_action, first_object = labels[0].split(" ", 1)
+                action_ok += got[0].split(" ", 1)[0] == first_action
+                object_ok += got[0].split(" ", 1)[1] == first_object
+        whole += all_ok
+    return {
+        "subgoals": n,
+        "exact": exact / n if n else 0.0,
+        "first_action_acc": action_ok / n if n else 0.0,
+        "first_object_acc": object_ok / n if n else 0.0,
+        "unmatched": unmatched,
+        "records": len(records),
+        "records_all_exact": whole / len(records) if records else 0.0,
+    }

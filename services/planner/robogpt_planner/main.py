@@ -30,5 +30,6 @@ def create_app(settings: PlannerSettings | None = None) -> FastAPI:
         routers=[build_router(service)],
         readiness=[ReadinessCheck("default_backend", service.ready)],
         startup=service.warmup,
+        shutdown=service.aclose,
         description="RoboPlanner: instruction → free-text subgoals → canonical plan, behind swappable backends.",
     )

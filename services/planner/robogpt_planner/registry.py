@@ -6,6 +6,7 @@ import importlib.util
 from collections.abc import Callable
 
 from robogpt_planner.backends.base import PlannerBackend
+from robogpt_planner.match import Matcher
 from robogpt_planner.settings import PlannerSettings
 
 
@@ -21,16 +22,27 @@ def _robo(settings: PlannerSettings) -> PlannerBackend:
     return robo.create(settings)
 
 
+def matcher(settings: PlannerSettings) -> tuple[Matcher, Callable[[], None] | None]:
+    """The Match stage the LLM backends share, and the call that loads its embeddings (if enabled
+    and sentence-transformers is installed)."""
+    if settings.match_embeddings and importlib.util.find_spec("sentence_transformers"):
+        from robogpt_planner.embed import TypeEmbedder
+
+        embedder = TypeEmbedder()
+        return Matcher(embedder, settings.match_min_similarity), embedder.load
+    return Matcher(None, settings.match_min_similarity), None
+
+
 def _hf(settings: PlannerSettings) -> PlannerBackend:
     from robogpt_planner.backends.hf import HFBackend
 
-    return HFBackend(settings)
+    return HFBackend(settings, *matcher(settings))
 
 
 def _openai(settings: PlannerSettings) -> PlannerBackend:
     from robogpt_planner.backends.openai import OpenAIBackend
 
-    return OpenAIBackend(settings)
+    return OpenAIBackend(settings, *matcher(settings))
 
 
 FACTORIES: dict[str, Callable[[PlannerSettings], PlannerBackend]] = {

@@ -56,6 +56,12 @@ class PlannerService:
         await asyncio.gather(*(one(n, b) for n, b in self.backends.items()))
         self._warmed.set()
 
+    async def aclose(self) -> None:
+        for backend in self.backends.values():
+            close = getattr(backend, "aclose", None)  # optional: backends holding connections
+            if close is not None:
+                await close()
+
     @property
     def default(self) -> str:
         if self._default in self._failed and FALLBACK in self.backends and FALLBACK not in self._failed:

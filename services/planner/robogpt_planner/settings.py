@@ -21,6 +21,9 @@ class PlannerSettings(ServiceSettings):
                                  "'template' when the robo weights are absent")
     backends: list[str] = Field(default_factory=lambda: ["robo", "template", "hf", "openai"],
                                 description="backends to register (JSON list in the environment)")
+    # robo: our own trained model (backends/robo.py); None = the package's weights/ folder
+    robo_weights: Path | None = None
+    robo_threads: int = Field(1, ge=1, le=16, description="torch threads of the robo model")
     template_goal_model: Path = PACKAGE_DATA / "template_goal.npz"
     template_steps_model: Path = PACKAGE_DATA / "template_steps.npz"
     # hf: a local transformers checkpoint (optionally a peft LoRA adapter on top)
