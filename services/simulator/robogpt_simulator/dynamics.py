@@ -4,7 +4,10 @@
 A physically impossible action fails with a message (AI2-THOR's `lastActionSuccess` / `errorMessage`)
 and leaves the world unchanged. Heat, cool and clean follow ALFRED's ThorEnv.update_states:
 ToggleObjectOn on a Microwave heats what every microwave holds, CloseObject on a Fridge cools what
-every fridge holds, ToggleObjectOn on a Faucet cleans what the nearest SinkBasin holds.
+every fridge holds, ToggleObjectOn on a Faucet cleans what the nearest SinkBasin holds. Two
+extensions only reachable in procedural scenes (ALFRED's scenes have no knob ids, and always a sink
+where they clean): a StoveKnob switched on heats what its burner holds (also inside a Pan/Pot), and
+a faucet with no sink basin in the scene cleans the nearest BathtubBasin.
 """
 
 from __future__ import annotations
@@ -139,8 +142,13 @@ def set_toggle(world: World, obj: SimObject, on: bool) -> Outcome:
     if on and obj.object_type == "Microwave":
         for mw in (o for o in world.live() if o.object_type == "Microwave"):
             world.heated |= set(mw.children)
+    if on and obj.object_type == "StoveKnob":  # procedural scenes without a microwave
+        burner = world.nearest_of_type("StoveBurner", obj.position)
+        if burner is not None:
+            for cid in burner.children:
+                world.heated |= {cid, *world.objects[cid].children}
     if on and obj.object_type == "Faucet":
-        basin = world.nearest_of_type("SinkBasin", obj.position)
+        basin = world.nearest_of_type("SinkBasin", obj.position) or world.nearest_of_type("BathtubBasin", obj.position)
         if basin is not None:
             world.cleaned |= set(basin.children)
             for cid in basin.children:

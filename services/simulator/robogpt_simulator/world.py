@@ -21,6 +21,7 @@ from robogpt_simulator.scene import FloorPlan
 ID_TOLERANCE = 0.0051  # an id's coordinates are rounded to 0.01 m
 # AI2-THOR 2.1 lets the agent open these too (the ontology follows ALFRED's OPENABLE_CLASS_LIST)
 EXTRA_OPENABLE = frozenset({"Laptop"})
+EXTRA_TOGGLEABLE = frozenset({"StoveKnob"})  # AI2-THOR toggles knobs; ALFRED never does
 OPEN_AT_START = frozenset({"Laptop", "Box"})  # as AI2-THOR 2.1 loads them (the expert never opens these)
 DIRTYABLE = frozenset({"Bowl", "Cloth", "Cup", "Mug", "Pan", "Plate", "Pot"})
 CONTAINERS = frozenset({"Cabinet", "Drawer", "Fridge", "Microwave", "Safe", "Box", "GarbageCan", "LaundryHamper"})
@@ -73,7 +74,7 @@ class SimObject:
     @property
     def toggleable(self) -> bool:
         info = self.info
-        return bool(info and info.toggleable)
+        return bool(info and info.toggleable) or self.object_type in EXTRA_TOGGLEABLE
 
     @property
     def sliceable(self) -> bool:

@@ -6,14 +6,12 @@ import random
 import uuid
 
 from robogpt_shared.contracts.simulator import (
-    ACTIONS,
     INTERACT_ACTIONS,
     NAV_ACTIONS,
     Action,
     EpisodeNotStarted,
     EpisodeOver,
     GoalStatus,
-    InvalidAction,
     InvalidReset,
     Observation,
     ResetRequest,
@@ -24,6 +22,7 @@ from robogpt_shared.contracts.simulator import (
 from robogpt_shared.geometry import Camera
 
 from robogpt_simulator import dynamics, goals
+from robogpt_simulator.actions import check_action
 from robogpt_simulator.backends.base import MAX_FAILURES, MAX_STEPS, EpisodeInfo
 from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import Episode, episode_from_traj
@@ -82,8 +81,8 @@ class BuiltinSimulator:
         self._ep = None
 
     @property
-    def info(self) -> EpisodeInfo:
-        self._require()
+    def info(self) -> EpisodeInfo | None:
+        """The current episode's id, scene, goal and expert path length (None before a reset)."""
         return self._info
 
     @property
@@ -126,13 +125,9 @@ class BuiltinSimulator:
 
     def _validate(self, action: Action) -> tuple[SimObject | None, SimObject | None, SimObject | None]:
         """Reject malformed actions before anything changes; resolve ids (unknown id: 4xx)."""
+        check_action(action)
         name = action.action
-        if name not in ACTIONS:
-            raise InvalidAction(f"unknown action {name!r}", detail={"actions": list(ACTIONS)})
-        ids = (action.object_id, action.receptacle_object_id, action.mask)
         if name in NAV_ACTIONS or name == "Stop":
-            if any(v is not None for v in ids):
-                raise InvalidAction(f"{name} takes no target")
             return None, None, None
         world = self._require().world
 
@@ -145,13 +140,7 @@ class BuiltinSimulator:
             return obj
 
         if name == "PutObject":
-            if (action.receptacle_object_id is None) == (action.mask is None):
-                raise InvalidAction("PutObject needs exactly one of receptacle_object_id or mask")
             return None, resolve(action.receptacle_object_id), resolve(action.object_id)
-        if action.receptacle_object_id is not None:
-            raise InvalidAction(f"{name} takes object_id or mask, not receptacle_object_id")
-        if (action.object_id is None) == (action.mask is None):
-            raise InvalidAction(f"{name} needs exactly one of object_id or mask")
         return resolve(action.object_id), None, None
 
     def _apply(self, name: str, target: SimObject | None, recep: SimObject | None,
