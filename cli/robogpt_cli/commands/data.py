@@ -1,0 +1,50 @@
+"""`robogpt data build`: the planning dataset (JSONL + dataset card)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+app = typer.Typer(help="Datasets the planner trains on.", no_args_is_help=True)
+
+
+@app.command("build")
+def build(
+    alfred: Path = typer.Option(Path("data/alfred/alfred_train.jsonl.zst"), help="ALFRED train annotations"),
+    out: Path = typer.Option(Path("data/planning/build"), help="folder for planning.jsonl and report.json"),
+    card: Path = typer.Option(Path("data/planning/README.md"), help="where the dataset card goes"),
+    seed: int = typer.Option(0, help="random seed (the same seed gives the same file)"),
+    scale: float = typer.Option(1.0, help="multiply the templated category counts"),
+    llm_url: str = typer.Option("", envvar="ROBOGPT_LLM_URL", help="OpenAI-compatible base URL for self-instruct"),
+    llm_model: str = typer.Option("", envvar="ROBOGPT_LLM_MODEL", help="model name at that endpoint"),
+    self_instruct: int = typer.Option(0, help="how many self-instruct pairs to request (needs --llm-url)"),
+) -> None:
+    """Build the planning dataset and its card."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from robogpt_planner.dataset.build import DEFAULT_COUNTS, build as run_build
+    from robogpt_planner.dataset.card import render
+
+    console = Console()
+    counts = {k: int(v * scale) for k, v in DEFAULT_COUNTS.items()}
+    extra = []
+    if llm_url and self_instruct > 0:
+        from robogpt_planner.dataset.self_instruct import SelfInstruct
+
+        gen = SelfInstruct(llm_url, llm_model, seed=seed)
+        extra = gen.examples(self_instruct, alfred)
+        console.print(f"self-instruct: {gen.stats}")
+    elif self_instruct > 0:
+        console.print("[yellow]no --llm-url: self-instruct skipped; the validator still checks all templated data")
+    with Progress(console=console) as progress:
+        task = progress.add_task("building", total=None)
+        report = run_build(alfred, out, seed=seed, counts=counts, extra=extra,
+                           progress=lambda n: progress.advance(task, n))
+    data = json.loads((out / "report.json").read_text())
+    command = f"robogpt data build --seed {seed}" + (f" --scale {scale}" if scale != 1.0 else "")
+    card.parent.mkdir(parents=True, exist_ok=True)
+    card.write_text(render(data, command))
+    console.print(f"{report.total} examples → {out / 'planning.jsonl'}; rejection rate {report.rejection_rate:.2%}; card {card}")

@@ -1,0 +1,110 @@
+"""`robo`: our own planner model (MiniLM encoder + small goal decoder, trained here; model/).
+
+The weights (`weights/planner.safetensors` + `planner.json`) load in the background at start-up;
+until then `is_ready()` is False (so /readyz is 503), and a request gets `BackendUnavailable`
+(503). Missing or mismatched weights keep the backend unavailable with a message saying how to
+train them. Decoding is constrained (model/decode.py) and every plan passes the symbolic validator;
+an instruction the model cannot read with confidence, or whose best readings break a rule, gets
+`UnplannableInstruction` (422), never an invalid step.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hashlib
+import math
+import threading
+from collections.abc import Sequence
+from pathlib import Path
+
+from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest, UnplannableInstruction
+from robogpt_shared.kit.errors import ServiceError
+
+from robogpt_planner.backends.base import BackendPlan, plan_each
+from robogpt_planner.phrases import subgoals
+
+# below this mean log-probability per decoded goal the reading is a guess: answer 422
+MIN_GOAL_LOG_PROB = math.log(0.02)
+
+
+def model_input(request: PlanRequest) -> tuple[str, list[str] | None]:
+    """What the model reads: the environment prefix, then the instruction; the steps, if any."""
+    text = request.instruction.strip()
+    if request.prefix and request.prefix.strip():
+        text = f"{request.prefix.strip()} {text}"
+    steps = [s for s in request.steps or () if s.strip()] or None
+    return text, steps
+
+
+class RoboBackend:
+    name = "robo"
+
+    def __init__(self, weights_dir: Path | None = None, threads: int = 1) -> None:
+        from robogpt_planner.model.weights import DEFAULT_DIR
+
+        self.weights_dir = Path(weights_dir or DEFAULT_DIR)
+        self.threads = threads
+        self.model = f"robo@{self.weights_dir}"
+        self._model = None
+        self._error: str | None = None
+        self._lock = threading.Lock()
+
+    async def warmup(self) -> None:
+        try:
+            self._model = await asyncio.to_thread(self._load)
+        except ServiceError as exc:
+            self._error = exc.message
+            raise
+        except (OSError, ValueError, RuntimeError, KeyError) as exc:
+            self._error = f"robo weights not loadable from {self.weights_dir}: {exc}"
+            raise BackendUnavailable(self._error) from exc
+
+    def _load(self):
+        from robogpt_planner.model.predictor import RoboModel
+        from robogpt_planner.model.weights import WEIGHTS, WeightsError
+
+        try:
+            model = RoboModel(self.weights_dir, threads=self.threads)
+        except WeightsError as exc:
+            raise BackendUnavailable(str(exc)) from exc
+        digest = hashlib.sha256((self.weights_dir / WEIGHTS).read_bytes()).hexdigest()[:12]
+        self.model = f"robo-minilm-goal-decoder@{digest}"
+        model.predict("Put the apple in the fridge.")  # warm the kernels before readiness
+        return model
+
+    def is_ready(self) -> bool:
+        return self._model is not None
+
+    def not_ready_reason(self) -> str | None:
+        if self._model is not None:
+            return None
+        return self._error or "loading the robo weights"
+
+    def _predict(self, text: str, steps: list[str] | None):
+        from robogpt_planner.model.decode import NoValidPlan
+
+        with self._lock:  # one forward pass at a time: torch threads are set per process
+            try:
+                return self._model.predict(text, steps)
+            except NoValidPlan as exc:
+                raise UnplannableInstruction(f"no valid plan for this instruction: {exc}") from exc
+
+    async def plan(self, request: PlanRequest) -> BackendPlan:
+        if self._model is None:
+            raise BackendUnavailable(self.not_ready_reason() or "not ready")
+        text, steps = model_input(request)
+        pred = await asyncio.to_thread(self._predict, text, steps)
+        if pred.log_prob / max(1, len(pred.goals)) < MIN_GOAL_LOG_PROB:
+            raise UnplannableInstruction(
+                "the instruction does not clearly ask for a task the robot knows (low model confidence)",
+                detail={"log_prob": round(pred.log_prob, 3)},
+            )
+        return BackendPlan(steps=list(pred.steps), subgoals=subgoals(pred.steps))
+
+    async def plan_batch(self, requests: Sequence[PlanRequest]) -> list[BackendPlan | ServiceError]:
+        return await plan_each(self, requests)
+
+
+def create(settings) -> RoboBackend:
+    """The registry's factory. `robo_weights` / `robo_threads` are read when the settings have them."""
+    return RoboBackend(getattr(settings, "robo_weights", None), int(getattr(settings, "robo_threads", 1) or 1))
