@@ -6,9 +6,10 @@ Three kinds of request, because they cost differently:
   type target    - the target is an ontology type ("CoffeeTable"): every embedding is cached at start-up
   seen text      - free text seen before ("couch"): the text embedding is in the LRU cache
   unseen text    - free text never seen: one MiniLM forward pass per request
-Then the same in process (no HTTP), and, for scale, one LLM-style call: the planner's POST /plan if a
-planner answers at --planner-url, else one chat-completions round trip to the test suite's fake
-OpenAI-compatible server (protocol overhead only: it runs no model).
+Then the same in process (no HTTP), and, for scale: one chat-completions round trip to the test suite's
+fake OpenAI-compatible server (the protocol alone, no model), and one planner POST /plan (at
+--planner-url if a planner answers there, else a planner process this script starts with its default
+backend; the backend that answered is printed).
 """
 
 from __future__ import annotations
@@ -128,19 +129,52 @@ def bench_in_process(n: int) -> dict[str, list[float]]:
     return asyncio.run(run())
 
 
-def bench_llm_style(planner_url: str, n: int) -> tuple[str, list[float]]:
+def start_planner() -> tuple[subprocess.Popen | None, str | None]:
+    """A planner process on loopback with its default backend, if the package is installed."""
     try:
-        ready = httpx.get(f"{planner_url}/readyz", timeout=1).status_code == 200
+        import robogpt_planner  # noqa: F401
+    except ImportError:
+        return None, None
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "uvicorn", "robogpt_planner.main:create_app", "--factory", "--host", "127.0.0.1",
+         "--port", str(port), "--log-level", "warning", "--no-access-log"],
+        env={**os.environ, "PLANNER_PORT": str(port)}, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    url = f"http://127.0.0.1:{port}"
+    for _ in range(600):
+        if proc.poll() is not None:
+            return None, None
+        try:
+            if httpx.get(f"{url}/readyz", timeout=1).status_code == 200:
+                return proc, url
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.1)
+    proc.kill()
+    return None, None
+
+
+def planner_ready(url: str) -> bool:
+    try:
+        return httpx.get(f"{url}/readyz", timeout=1).status_code == 200
     except httpx.HTTPError:
-        ready = False
-    if ready:
-        with httpx.Client(base_url=planner_url, timeout=120) as http:
-            times = []
-            for _ in range(n):
-                t0 = time.perf_counter()
-                http.post("/plan", json={"instruction": "Put a washed apple in the fridge."}).raise_for_status()
-                times.append((time.perf_counter() - t0) * 1000)
-        return f"planner POST /plan at {planner_url}", times
+        return False
+
+
+def bench_planner(url: str, n: int) -> tuple[str, list[float]]:
+    with httpx.Client(base_url=url, timeout=120) as http:
+        times, answer = [], {}
+        for _ in range(n + 1):
+            t0 = time.perf_counter()
+            r = http.post("/plan", json={"instruction": "Put a washed apple in the fridge."})
+            times.append((time.perf_counter() - t0) * 1000)
+            r.raise_for_status()
+            answer = r.json()
+    return f"planner POST /plan ({answer.get('backend')} backend, {answer.get('model')})", times[1:]
+
+
+def bench_fake_chat(n: int) -> tuple[str, list[float]]:
     sys.path.insert(0, str(ROOT))
     from tests.replan.fake_openai import FakeOpenAI
 
@@ -151,7 +185,7 @@ def bench_llm_style(planner_url: str, n: int) -> tuple[str, list[float]]:
             http.post("/chat/completions", json={"model": "fake", "messages": [
                 {"role": "user", "content": "Object not found: Desk\nObjects present: DiningTable, Bed"}]})
             times.append((time.perf_counter() - t0) * 1000)
-    return "fake chat-completions server (no planner up; protocol overhead only, no model time)", times
+    return "chat-completions round trip to the fake server (protocol only, no model)", times
 
 
 def main() -> None:
@@ -168,7 +202,15 @@ def main() -> None:
         proc.terminate()
         proc.wait(10)
     local = bench_in_process(args.n)
-    label, llm = bench_llm_style(args.planner_url, 20)
+    scale = [bench_fake_chat(20)]
+    planner, url = (None, args.planner_url) if planner_ready(args.planner_url) else start_planner()
+    try:
+        if url:
+            scale.append(bench_planner(url, 20))
+    finally:
+        if planner is not None:
+            planner.terminate()
+            planner.wait(10)
     print(f"{'kind':<14}{'HTTP p50':>10}{'HTTP p95':>10}{'in-proc p50':>13}{'in-proc p95':>13}   (ms)")
     for kind in http:
         print(f"{kind:<14}{pct(http[kind], .5):>10.2f}{pct(http[kind], .95):>10.2f}"
@@ -176,9 +218,13 @@ def main() -> None:
     mix = http["type target"] + http["seen text"] + http["unseen text"]
     print(f"all HTTP requests: p50 {statistics.median(mix):.2f} ms, p95 {pct(mix, .95):.2f} ms "
           f"(target p50 <= 10 ms: {'met' if statistics.median(mix) <= 10 else 'NOT met'})")
-    llm_p50 = statistics.median(llm)
-    print(f"one LLM-style call, {label}: p50 {llm_p50:.2f} ms over {len(llm)} calls; "
-          f"= {llm_p50 / statistics.median(http['type target']):.1f}x a type-target re-plan over HTTP")
+    base = statistics.median(http["type target"])
+    for label, times in scale:
+        p50 = statistics.median(times)
+        print(f"for scale, {label}: p50 {p50:.2f} ms over {len(times)} calls = {p50 / base:.1f}x a type-target "
+              f"re-plan over HTTP")
+    if len(scale) == 1:
+        print("for scale: no planner reachable or installed")
 
 
 if __name__ == "__main__":
