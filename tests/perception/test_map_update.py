@@ -133,3 +133,32 @@ def test_points_off_the_map_are_dropped_and_blobs_are_reported():
     assert cells > 0 and x == pytest.approx(-0.55, abs=0.1) and z == pytest.approx(1.75, abs=0.15)
     assert big.channel("Apple")[cell]
     assert big.blobs("Fridge") == []
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    x=st.floats(-1.0, 1.0), z=st.floats(-1.0, 1.0), rotation=st.sampled_from([0, 90, 180, 270]),
+    horizon=st.sampled_from([0, 15, 30, 45, 60]), bx=st.floats(-2.5, 2.5), bz=st.floats(-2.5, 2.5),
+    w=st.floats(0.1, 1.0), h=st.floats(0.1, 2.0),
+)
+def test_any_view_of_a_box_maps_inside_its_footprint(x, z, rotation, horizon, bx, bz, w, h):
+    if abs(bx - x) < w / 2 + 0.3 and abs(bz - z) < w / 2 + 0.3:
+        return  # the camera would be inside or touching the box
+    box = Box(2, "Fridge", (bx - w / 2, 0.0, bz - w / 2), (bx + w / 2, h, bz + w / 2))
+    smap = fresh()
+    pose = g.Pose(x=x, z=z, rotation=rotation, horizon=horizon)
+    smap.integrate(observe(pose, [box]), pose)
+    explored = smap.channel("explored")
+    for name in ("obstacle", "Fridge"):
+        assert not (smap.channel(name) & ~explored).any(), name
+    centres = cell_centres(smap, "Fridge")
+    res = smap.params.resolution
+    if len(centres):
+        assert (np.abs(centres[:, 0] - bx) <= w / 2 + res).all()
+        assert (np.abs(centres[:, 1] - bz) <= w / 2 + res).all()
+        if h >= 0.3:  # lower boxes are under obstacle_min_height for the most part
+            assert smap.channel("obstacle")[smap.channel("Fridge")].mean() > 0.5
