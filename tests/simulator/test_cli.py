@@ -55,3 +55,11 @@ def test_replay_tar_zst_and_single_file(tmp_path):
 def test_replay_missing_path(tmp_path):
     r = CliRunner().invoke(root, ["sim", "replay", str(tmp_path / "nope.json")])
     assert r.exit_code == 2
+
+
+def test_topdown_command(tmp_path):
+    traj_id = next(iter(load_split("valid_seen")))
+    out = tmp_path / "scene.png"
+    r = CliRunner().invoke(root, ["sim", "topdown", traj_id, "--out", str(out), "--replay"])
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes().startswith(b"\x89PNG") and "goal 1.00" in r.output

@@ -55,3 +55,29 @@ def replay(
             for name, s in per_input.items():
                 console.print(f"{name}: {s['success']}/{s['total']} ({s['success_rate']:.1%})")
         console.print_json(json.dumps(summary))
+
+
+@app.command("topdown")
+def topdown(
+    trajectory: str = typer.Argument(..., help="a shipped trajectory id (valid_seen/<task>/<trial>) or a traj_data.json"),
+    out: Path = typer.Option(Path("topdown.png"), help="where the PNG goes"),
+    replay_expert: bool = typer.Option(False, "--replay", help="draw the state after the expert's actions"),
+) -> None:
+    """Draw a top-down PNG of an episode's scene: reachable cells, object boxes, the agent."""
+    from robogpt_shared.contracts.simulator import ResetRequest
+
+    from robogpt_simulator.backends.builtin import BuiltinSimulator
+    from robogpt_simulator.replay import to_action
+    from robogpt_simulator.topdown import topdown_png
+
+    sim = BuiltinSimulator(render=False)
+    path = Path(trajectory)
+    opts = (ResetRequest(traj_data=json.loads(path.read_text()), render=False) if path.is_file()
+            else ResetRequest(trajectory_id=trajectory, render=False))
+    sim.reset(options=opts)
+    if replay_expert:
+        for step in sim.episode.expert_actions:
+            if sim.step(to_action(step["api_action"])).truncated:
+                break
+    out.write_bytes(topdown_png(sim.episode.world))
+    typer.echo(f"{out} ({sim.info.scene}, goal {sim.goal_status().goal_condition_fraction:.2f})")

@@ -15,7 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, Pose, camera_position, pixel_rays, project
+from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, Pose, camera_position, camera_rotation, pixel_rays
 
 from robogpt_simulator.world import CONTAINERS, World
 
@@ -35,7 +35,8 @@ def _inverse_dirs(rotation: float, horizon: float, width: int, height: int, hfov
     _, dirs = pixel_rays(Pose(x=0.0, z=0.0, rotation=rotation, horizon=horizon), Camera(width, height, hfov))
     with np.errstate(divide="ignore"):
         inv = (1.0 / dirs).astype(np.float32)
-    return dirs.astype(np.float32), inv[..., 0].copy(), inv[..., 1].copy(), inv[..., 2].copy()
+    positive = tuple((inv[..., a] > 0).astype(np.float32) for a in range(3))
+    return dirs.astype(np.float32), inv[..., 0].copy(), inv[..., 1].copy(), inv[..., 2].copy(), positive
 
 
 def _enter_exit(origin, inv, lo, hi, rows: slice, cols: slice):
@@ -52,22 +53,38 @@ def _enter_exit(origin, inv, lo, hi, rows: slice, cols: slice):
     return t_in, t_out
 
 
+_EDGES = np.array([(i, j) for i in range(8) for j in range(i + 1, 8) if bin(i ^ j).count("1") == 1])
+
+
 def _pixel_rects(corners: np.ndarray, pose, camera: Camera) -> list[tuple[int, int, int, int] | None]:
-    """Image rectangle (rows, cols) covering each box's 8 projected corners; None when behind the eye."""
-    uv, depth = project(corners, pose, camera)  # (N, 8, 2), (N, 8)
-    behind = depth <= NEAR
-    lo = np.floor(uv.min(axis=1)).astype(int)
-    hi = np.ceil(uv.max(axis=1)).astype(int)
+    """Image rectangle (rows, cols) covering each box's projection, with the box clipped to the near
+    plane (corners in front, plus where its 12 edges cross the plane); None when wholly behind."""
+    cam = (corners - camera_position(pose)) @ camera_rotation(pose)  # (N, 8, 3) camera coordinates
+    z = cam[..., 2]
+    a, b = cam[:, _EDGES[:, 0]], cam[:, _EDGES[:, 1]]  # (N, 12, 3)
+    za, zb = a[..., 2], b[..., 2]
+    crossing = (za - NEAR) * (zb - NEAR) < 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(crossing, (NEAR - za) / (zb - za), 0.0)
+    cut = a + (b - a) * t[..., None]  # (N, 12, 3), valid where crossing
+    pts = np.concatenate([cam, cut], axis=1)
+    valid = np.concatenate([z > NEAR, crossing], axis=1)
+    zz = np.where(valid, np.maximum(pts[..., 2], NEAR), 1.0)
+    u = camera.fx * pts[..., 0] / zz + camera.cx
+    v = camera.fy * pts[..., 1] / zz + camera.cy
+    big = 1e9
+    u0 = np.where(valid, u, big).min(axis=1)
+    u1 = np.where(valid, u, -big).max(axis=1)
+    v0 = np.where(valid, v, big).min(axis=1)
+    v1 = np.where(valid, v, -big).max(axis=1)
     out: list[tuple[int, int, int, int] | None] = []
     for k in range(len(corners)):
-        if behind[k].all():
+        if not valid[k].any():
             out.append(None)
-        elif behind[k].any():
-            out.append((0, camera.height, 0, camera.width))
-        else:
-            r0, r1 = max(lo[k, 1], 0), min(hi[k, 1] + 1, camera.height)
-            c0, c1 = max(lo[k, 0], 0), min(hi[k, 0] + 1, camera.width)
-            out.append((r0, r1, c0, c1) if r0 < r1 and c0 < c1 else None)
+            continue
+        r0, r1 = max(int(np.floor(v0[k])), 0), min(int(np.ceil(v1[k])) + 1, camera.height)
+        c0, c1 = max(int(np.floor(u0[k])), 0), min(int(np.ceil(u1[k])) + 1, camera.width)
+        out.append((r0, r1, c0, c1) if r0 < r1 and c0 < c1 else None)
     return out
 
 
@@ -79,13 +96,14 @@ def render_frames(world: World, camera: Camera = DEFAULT_CAMERA):
     """(rgb uint8 HxWx3, depth float32 HxW, segmentation int32 HxW, {instance: objectId})."""
     pose = world.agent.pose()
     origin = camera_position(pose).astype(np.float32)
-    inv = _inverse_dirs(pose.rotation, pose.horizon, camera.width, camera.height, camera.hfov_deg)[1:]
+    inv = _inverse_dirs(pose.rotation, pose.horizon, camera.width, camera.height, camera.hfov_deg)[1:4]
     h, w = camera.height, camera.width
     x0, x1, z0, z1 = world.floor_plan.bounds
     room_lo = (x0 - ROOM_MARGIN, 0.0, z0 - ROOM_MARGIN)
     room_hi = (x1 + ROOM_MARGIN, ROOM_HEIGHT, z1 + ROOM_MARGIN)
     # the eye is inside the room: each ray leaves it through the nearest of its three facing planes
-    tx, ty, tz = ((np.where(inv[a] > 0, room_hi[a], room_lo[a]) - origin[a]) * inv[a] for a in range(3))
+    pos = _inverse_dirs(pose.rotation, pose.horizon, camera.width, camera.height, camera.hfov_deg)[4]
+    tx, ty, tz = (inv[a] * (room_lo[a] - origin[a] + pos[a] * (room_hi[a] - room_lo[a])) for a in range(3))
     depth = np.minimum(np.minimum(tx, ty), tz)
     code = np.full((h, w), 3, dtype=np.uint8)  # 0 x-wall, 1 floor, 2 ceiling, 3 z-wall
     code[depth == tx] = 0

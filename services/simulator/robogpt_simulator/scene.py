@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from importlib import resources
 
 import numpy as np
@@ -45,7 +45,7 @@ class FloorPlan:
     def is_reachable(self, x: float, z: float) -> bool:
         return (round(x / GRID), round(z / GRID)) in self.reachable
 
-    @property
+    @cached_property
     def bounds(self) -> tuple[float, float, float, float]:
         xs = [c[0] * GRID for c in self.reachable]
         zs = [c[1] * GRID for c in self.reachable]

@@ -1,0 +1,128 @@
+"""Simulator speed: steps/s in process (symbolic and rendered), over real HTTP, and ms per frame.
+
+    .venv/bin/python bench/sim_speed.py [--trajectories 40]
+
+Workload: the expert low-level actions of the first N shipped valid_seen trajectories, replayed
+(a realistic mix of moves, turns and interactions). One process, numpy limited to one thread.
+Aims (issue 3): >= 200 symbolic steps/s in process, <= 15 ms per rendered 300x300 frame
+(RGB + depth + segmentation).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import socket  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import httpx  # noqa: E402
+
+from robogpt_shared.contracts.simulator import ResetRequest  # noqa: E402
+from robogpt_simulator.backends.builtin import BuiltinSimulator  # noqa: E402
+from robogpt_simulator.dataset import load_split  # noqa: E402
+from robogpt_simulator.render import render_frames  # noqa: E402
+from robogpt_simulator.replay import to_action  # noqa: E402
+
+
+def in_process(trajs: list[tuple[str, dict]], render: bool) -> tuple[int, float]:
+    sim = BuiltinSimulator(render=render)
+    steps, elapsed = 0, 0.0
+    for _, traj in trajs:
+        sim.reset(options=ResetRequest(traj_data=traj, render=render))
+        actions = [to_action(a["api_action"]) for a in traj["plan"]["low_actions"]]
+        t0 = time.perf_counter()
+        for a in actions:
+            steps += 1
+            if sim.step(a).truncated:
+                break
+        elapsed += time.perf_counter() - t0
+    return steps, elapsed
+
+
+def frame_times(trajs: list[tuple[str, dict]]) -> tuple[float, float]:
+    """Mean ms per render_frames call (arrays only) over every pose the experts pass through."""
+    sim = BuiltinSimulator(render=False)
+    total, n = 0.0, 0
+    for _, traj in trajs:
+        sim.reset(options=ResetRequest(traj_data=traj, render=False))
+        for a in traj["plan"]["low_actions"]:
+            if sim.step(to_action(a["api_action"])).truncated:
+                break
+            t0 = time.perf_counter()
+            render_frames(sim.episode.world)
+            total += time.perf_counter() - t0
+            n += 1
+    return total / n * 1000, n
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def over_http(trajs: list[tuple[str, dict]], render: bool) -> tuple[int, float]:
+    port = free_port()
+    env = {**os.environ, "SIMULATOR_LOG_LEVEL": "warning"}
+    proc = subprocess.Popen([sys.executable, "-m", "uvicorn", "--factory", "robogpt_simulator.main:create_app",
+                             "--port", str(port), "--log-level", "warning"], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        base = f"http://127.0.0.1:{port}"
+        with httpx.Client(base_url=base, timeout=30) as c:
+            deadline = time.monotonic() + 60
+            while True:
+                try:
+                    if c.get("/readyz").status_code == 200:
+                        break
+                except httpx.TransportError:
+                    pass
+                if time.monotonic() > deadline:
+                    raise RuntimeError("simulator did not start")
+                time.sleep(0.2)
+            steps, elapsed = 0, 0.0
+            for traj_id, traj in trajs:
+                ep = c.post("/episodes", json={"trajectory_id": traj_id, "render": render}).json()
+                url = f"/episodes/{ep['episode_id']}/step"
+                actions = [to_action(a["api_action"]).model_dump(exclude_none=True) for a in traj["plan"]["low_actions"]]
+                t0 = time.perf_counter()
+                for a in actions:
+                    steps += 1
+                    r = c.post(url, json={"action": a})
+                    r.raise_for_status()
+                    if r.json()["truncated"]:
+                        break
+                elapsed += time.perf_counter() - t0
+            return steps, elapsed
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--trajectories", type=int, default=40)
+    args = parser.parse_args()
+    trajs = list(load_split("valid_seen").items())[: args.trajectories]
+    print(f"workload: expert actions of {len(trajs)} valid_seen trajectories; 1 numpy thread")
+    s, t = in_process(trajs, render=False)
+    print(f"in process, symbolic : {s / t:8.1f} steps/s  ({s} steps, {t:.2f} s)  aim >= 200 -> x{s / t / 200:.1f}")
+    s, t = in_process(trajs[:10], render=True)
+    print(f"in process, rendered : {s / t:8.1f} steps/s  (RGB PNG + depth + 16-bit seg PNG, base64, in the Observation)")
+    ms, n = frame_times(trajs[:10])
+    print(f"render 300x300 frame : {ms:8.2f} ms/frame (RGB + depth + segmentation arrays, {n} frames)  aim <= 15 ms "
+          f"-> x{15 / ms:.1f}")
+    s, t = over_http(trajs[:10], render=False)
+    print(f"HTTP (uvicorn), symbolic: {s / t:6.1f} steps/s")
+    s, t = over_http(trajs[:5], render=True)
+    print(f"HTTP (uvicorn), rendered: {s / t:6.1f} steps/s")
+
+
+if __name__ == "__main__":
+    main()
