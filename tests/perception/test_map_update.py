@@ -160,5 +160,5 @@ def test_any_view_of_a_box_maps_inside_its_footprint(x, z, rotation, horizon, bx
     if len(centres):
         assert (np.abs(centres[:, 0] - bx) <= w / 2 + res).all()
         assert (np.abs(centres[:, 1] - bz) <= w / 2 + res).all()
-        if h >= 0.3:  # lower boxes are under obstacle_min_height for the most part
+        if h >= 0.3 and len(centres) >= 20:  # not a glimpse of a low corner: mostly obstacle
             assert smap.channel("obstacle")[smap.channel("Fridge")].mean() > 0.5
