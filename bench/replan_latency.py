@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import importlib.util
 import os
 import socket
 import statistics
@@ -131,9 +132,7 @@ def bench_in_process(n: int) -> dict[str, list[float]]:
 
 def start_planner() -> tuple[subprocess.Popen | None, str | None]:
     """A planner process on loopback with its default backend, if the package is installed."""
-    try:
-        import robogpt_planner  # noqa: F401
-    except ImportError:
+    if importlib.util.find_spec("robogpt_planner") is None:
         return None, None
     port = free_port()
     proc = subprocess.Popen(

@@ -25,7 +25,7 @@ def service() -> ReplanService:
     return svc
 
 
-def ready_client(app) -> TestClient:  # noqa: ANN001
+def ready_client(app) -> TestClient:
     client = TestClient(app)
     client.__enter__()
     for _ in range(600):

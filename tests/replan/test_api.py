@@ -16,7 +16,7 @@ PLAN = [{"action": "Navigate", "object": "Knife"}, {"action": "Pickup", "object"
         {"action": "Navigate", "object": "CoffeeTable"}, {"action": "Put", "object": "TomatoSliced"}]
 
 
-def code(r) -> str:  # noqa: ANN001
+def code(r) -> str:
     return r.json()["error"]["code"]
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import json
 
 from typer.testing import CliRunner
@@ -12,7 +13,8 @@ from tests.replan.conftest import DATA
 runner = CliRunner()
 
 
-def test_eval_json_on_the_dev_set(service):  # noqa: ARG001  (service: the model is loaded)
+@pytest.mark.usefixtures("service")  # the model, loaded once
+def test_eval_json_on_the_dev_set():
     r = runner.invoke(app, ["eval", str(DATA / "replan_dev.jsonl"), "--json"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.output)
@@ -20,7 +22,8 @@ def test_eval_json_on_the_dev_set(service):  # noqa: ARG001  (service: the model
     assert out["accuracy"] >= 0.9 and out["precision"] >= 0.95
 
 
-def test_eval_table_and_threshold(tmp_path, service):  # noqa: ARG001
+@pytest.mark.usefixtures("service")
+def test_eval_table_and_threshold(tmp_path):
     f = tmp_path / "cases.jsonl"
     f.write_text('{"target": "couch", "inventory": ["Sofa", "Bed"], "expected": "Sofa"}\n'
                  '{"target": "Fork", "inventory": ["Spoon"], "expected": null, "acceptable": []}\n')
@@ -30,7 +33,8 @@ def test_eval_table_and_threshold(tmp_path, service):  # noqa: ARG001
     assert json.loads(r.output) == {"accuracy": 0.5, "n": 2, "precision": 0.5, "abstain_recall": 0.0}
 
 
-def test_sweep_raw_is_worse_than_lexicon(service):  # noqa: ARG001
+@pytest.mark.usefixtures("service")  # the model, loaded once
+def test_sweep_raw_is_worse_than_lexicon():
     rows = {}
     for rep in ("lexicon", "raw"):
         r = runner.invoke(app, ["sweep", str(DATA / "replan_dev.jsonl"), "--representation", rep, "--json"])
@@ -49,7 +53,8 @@ def test_bad_files_exit_2(tmp_path):
     assert runner.invoke(app, ["eval", str(DATA / "replan_dev.jsonl"), "--strategy", "oracle"]).exit_code == 2
 
 
-def test_eval_llm_strategy_against_a_fake_server(service):  # noqa: ARG001
+@pytest.mark.usefixtures("service")  # the model, loaded once
+def test_eval_llm_strategy_against_a_fake_server():
     from tests.replan.fake_openai import FakeOpenAI
 
     with FakeOpenAI() as fake:

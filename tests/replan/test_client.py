@@ -26,7 +26,7 @@ from robogpt_replan.settings import ReplanSettings
 
 
 @pytest.fixture(scope="module")
-def base_url(service) -> Iterator[str]:  # noqa: ARG001  (service: the model is loaded)
+def base_url(service) -> Iterator[str]:  # service: the model, loaded once
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
     server = uvicorn.Server(uvicorn.Config(create_app(ReplanSettings()), log_level="warning"))

@@ -26,7 +26,7 @@ def fake() -> Iterator[FakeOpenAI]:
 
 
 @pytest.fixture(scope="module")
-def llm_client(fake, service) -> Iterator[TestClient]:  # noqa: ARG001  (service: the model is loaded)
+def llm_client(fake, service) -> Iterator[TestClient]:  # service: the model, loaded once
     settings = ReplanSettings(llm_base_url=fake.base_url, llm_model="fake-chat", llm_api_key="sk-test",
                               llm_timeout_s=0.5)
     c = ready_client(create_app(settings))
@@ -77,7 +77,8 @@ def test_llm_failures_have_clear_codes(llm_client, fake, mode, status, code):
     assert llm_client.post("/replan", json=BODY).status_code == 200
 
 
-def test_llm_server_down_is_503(service):  # noqa: ARG001
+@pytest.mark.usefixtures("service")  # the model, loaded once
+def test_llm_server_down_is_503():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]  # closed again before the request: nothing listens there
@@ -92,7 +93,8 @@ def test_llm_server_down_is_503(service):  # noqa: ARG001
         c.__exit__(None, None, None)
 
 
-def test_strategy_llm_by_setting(fake, service):  # noqa: ARG001
+@pytest.mark.usefixtures("service")
+def test_strategy_llm_by_setting(fake):
     c = ready_client(create_app(ReplanSettings(llm_base_url=fake.base_url, strategy="llm")))
     try:
         out = c.post("/replan", json={**BODY, "strategy": None}).json()

@@ -41,7 +41,7 @@ def test_raw_names_do_not_reach_the_papers_threshold(service):
     cases = load_cases(DATA / "replan_dev.jsonl")
     (_, raw), = sweep(service, cases, [0.7], raw_name_ranker(service.matcher.embedder, split=False))
     (_, ours), = sweep(service, cases, [0.7])
-    assert raw.accuracy < 0.6 < 0.9 < ours.accuracy
+    assert raw.accuracy < 0.6 and ours.accuracy > 0.9
 
 
 @pytest.mark.parametrize(
@@ -87,7 +87,7 @@ def test_threshold_decides_and_similarity_is_reported_when_abstaining(service):
 
 
 def test_pixels_break_ties_between_equal_scores(service):
-    req = lambda px: ReplanRequest(  # noqa: E731
+    req = lambda px: ReplanRequest(
         target="table", candidates=[Candidate(object_type="SideTable", pixels=px[0]),
                                     Candidate(object_type="CoffeeTable", pixels=px[1])])
     a = asyncio.run(service.replan(req((10, 5000))))

@@ -29,9 +29,9 @@ class Representation(StrEnum):
     SPLIT = "split"  # names split into lower-case words
 
 
-def _service(threshold: float | None, llm_base_url: str | None, llm_model: str | None):  # noqa: ANN202
-    from robogpt_replan.main import build_service  # noqa: PLC0415  (loads torch)
-    from robogpt_replan.settings import ReplanSettings  # noqa: PLC0415
+def _service(threshold: float | None, llm_base_url: str | None, llm_model: str | None):
+    from robogpt_replan.main import build_service  # loads torch: only when a command runs
+    from robogpt_replan.settings import ReplanSettings
 
     overrides: dict[str, object] = {}
     if threshold is not None:
@@ -45,8 +45,8 @@ def _service(threshold: float | None, llm_base_url: str | None, llm_model: str |
     return service
 
 
-def _cases(path: Path):  # noqa: ANN202
-    from robogpt_replan.evaluate import CaseFileError, load_cases  # noqa: PLC0415
+def _cases(path: Path):
+    from robogpt_replan.evaluate import CaseFileError, load_cases
 
     try:
         return load_cases(path)
@@ -68,9 +68,9 @@ def eval_(
     llm_model: Annotated[str | None, typer.Option(help="Model name for the llm strategy.")] = None,
 ) -> None:
     """Accuracy (right substitution or right abstention), substitution precision, abstention recall."""
-    from robogpt_shared.contracts.replan import ReplanStrategy  # noqa: PLC0415
-    from robogpt_shared.kit.errors import ServiceError  # noqa: PLC0415
-    from robogpt_replan.evaluate import predict, score  # noqa: PLC0415
+    from robogpt_shared.contracts.replan import ReplanStrategy
+    from robogpt_shared.kit.errors import ServiceError
+    from robogpt_replan.evaluate import predict, score
 
     try:
         chosen = ReplanStrategy(strategy)
@@ -108,8 +108,8 @@ def sweep(
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON list instead of a table.")] = False,
 ) -> None:
     """Accuracy / precision / abstention recall at thresholds 0.50 ... 1.00 (each case ranked once)."""
-    from robogpt_replan.evaluate import raw_name_ranker  # noqa: PLC0415
-    from robogpt_replan.evaluate import sweep as run_sweep  # noqa: PLC0415
+    from robogpt_replan.evaluate import raw_name_ranker
+    from robogpt_replan.evaluate import sweep as run_sweep
 
     cases = _cases(file)
     service = _service(None, None, None)
