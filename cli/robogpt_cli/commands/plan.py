@@ -47,13 +47,20 @@ def eval_(
     from robogpt_planner.main import build_service  # noqa: PLC0415
     from robogpt_planner.settings import PlannerSettings  # noqa: PLC0415
 
+    from robogpt_planner.registry import FACTORIES  # noqa: PLC0415
+
+    if backend is not None and backend not in FACTORIES:
+        raise typer.BadParameter(f"unknown backend {backend!r}; known: {', '.join(sorted(FACTORIES))}",
+                                 param_hint="--backend")
     try:
         records = load_records(file, limit)
     except (ValueError, UnicodeDecodeError) as exc:
         raise typer.BadParameter(f"not JSONL: {exc}", param_hint="FILE") from exc
 
     async def run():  # noqa: ANN202
-        service = build_service(PlannerSettings())
+        # only the backend asked for is built and warmed (PLANNER_* settings still apply to it)
+        settings = PlannerSettings(backends=[backend], default_backend=backend) if backend else PlannerSettings()
+        service = build_service(settings)
         await service.warmup()
         return await evaluate(service, records, backend=backend, with_steps=with_steps)
 
@@ -92,3 +99,34 @@ def _print(out: dict, file: Path, with_steps: bool) -> None:
                   f"p99 {lat['p99']:.2f} ms, mean {lat['mean']:.2f} ms")
     if out["errors"]:
         console.print(f"errors: {out['errors']}")
+
+
+@app.command("match")
+def match(
+    file: EvalFile,
+    embeddings: Annotated[bool, typer.Option(help="MiniLM fallback for words the lexicon lacks")] = True,
+    min_similarity: Annotated[float, typer.Option(min=0.0, max=1.0)] = 0.55,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Measure the Match stage alone: labelled subgoals ({subgoals, steps} per record) → canonical steps."""
+    from robogpt_planner.evaluate import evaluate_match, load_records  # noqa: PLC0415
+    from robogpt_planner.match import Matcher  # noqa: PLC0415
+
+    embed = None
+    if embeddings:
+        from robogpt_planner.embed import TypeEmbedder  # noqa: PLC0415  (loads torch)
+
+        embed = TypeEmbedder()
+    try:
+        report = evaluate_match(Matcher(embed, min_similarity), load_records(file))
+    except (KeyError, ValueError) as exc:
+        raise typer.BadParameter(f"records need 'subgoals' and 'steps': {exc}", param_hint="FILE") from exc
+    report["embeddings"] = embeddings
+    if as_json:
+        typer.echo(json.dumps(report))
+        return
+    console.print(f"[bold]{file.name}[/bold]  {report['subgoals']} subgoals in {report['records']} records"
+                  f"  (embeddings {'on' if embeddings else 'off'})")
+    console.print(f"exact steps {_pct(report['exact'])}   first action {_pct(report['first_action_acc'])}   "
+                  f"first object {_pct(report['first_object_acc'])}   unmatched {report['unmatched']}   "
+                  f"records all exact {_pct(report['records_all_exact'])}")
