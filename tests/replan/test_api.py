@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import threading
+import time
+
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from robogpt_shared.contracts.replan import MAX_CANDIDATES
+from robogpt_replan.backends.embedding import EmbeddingMatcher
 from robogpt_replan.main import create_app
 from robogpt_replan.settings import ReplanSettings
 
@@ -139,3 +143,29 @@ def test_not_ready_until_the_model_loads():
 def test_openapi_lists_both_routes(client):
     paths = client.get("/openapi.json").json()["paths"]
     assert {"/replan", "/replan/batch"} <= set(paths)
+
+
+def test_ready_only_after_the_ontology_embeddings_are_cached(service, monkeypatch):
+    """While the warm-up runs, /readyz says starting (503) and /replan says model_not_ready."""
+    release, entered = threading.Event(), threading.Event()
+    warm = EmbeddingMatcher.warm
+
+    def gated_warm(self: EmbeddingMatcher) -> None:
+        entered.set()
+        release.wait(30)
+        warm(self)
+
+    monkeypatch.setattr(EmbeddingMatcher, "warm", gated_warm)
+    with TestClient(create_app(ReplanSettings())) as c:
+        assert entered.wait(30)
+        r = c.get("/readyz")
+        assert r.status_code == 503 and r.json()["checks"]["ontology_embeddings"] != "ok"
+        body = {"target": "couch", "candidates": [{"object_type": "Sofa"}]}
+        assert code(c.post("/replan", json=body)) == "model_not_ready"
+        release.set()
+        for _ in range(200):
+            if c.get("/readyz").status_code == 200:
+                break
+            time.sleep(0.05)
+        assert c.get("/readyz").status_code == 200
+        assert c.post("/replan", json=body).json()["replacement"] == "Sofa"
