@@ -17,7 +17,7 @@ from robogpt_planner.model.program import slot_sizes, vocab
 
 def random_net(seed: int) -> PlannerNet:
     torch.manual_seed(seed)
-    net = PlannerNet(NetConfig(d_model=64, n_heads=2, n_layers=1, d_ff=64), torch.randn(len(vocab().types), 384))
+    net = PlannerNet(NetConfig(d_model=64, n_heads=2, n_layers=1, d_ff=64, d_kv=32), torch.randn(len(vocab().types), 384))
     for p in net.parameters():  # large random weights: sharp, arbitrary preferences
         torch.nn.init.normal_(p, std=0.5)
     return net.eval()

@@ -30,19 +30,20 @@ def build(
 
     console = Console()
     counts = {k: int(v * scale) for k, v in DEFAULT_COUNTS.items()}
-    extra = []
+    extra, gen = [], None
     if llm_url and self_instruct > 0:
         from robogpt_planner.dataset.self_instruct import SelfInstruct
 
         gen = SelfInstruct(llm_url, llm_model, seed=seed)
         extra = gen.examples(self_instruct, alfred)
-        console.print(f"self-instruct: {gen.stats}")
     elif self_instruct > 0:
         console.print("[yellow]no --llm-url: self-instruct skipped; the validator still checks all templated data")
     with Progress(console=console) as progress:
         task = progress.add_task("building", total=None)
         report = run_build(alfred, out, seed=seed, counts=counts, extra=extra,
                            progress=lambda n: progress.advance(task, n))
+    if gen is not None:
+        console.print(f"self-instruct: {gen.report()}")
     data = json.loads((out / "report.json").read_text())
     command = f"robogpt data build --seed {seed}" + (f" --scale {scale}" if scale != 1.0 else "")
     card.parent.mkdir(parents=True, exist_ok=True)

@@ -27,12 +27,13 @@ class DecoderLayer(nn.Module):
     feed-forward. The instruction's keys and values are computed once (`PlannerNet.memory`) and
     shared by every layer, so the cost per input token is one projection, not one per layer."""
 
-    def __init__(self, d: int, heads: int, d_ff: int, dropout: float) -> None:
+    def __init__(self, d: int, heads: int, d_ff: int, dropout: float, d_kv: int) -> None:
         super().__init__()
         self.heads = heads
+        self.d_kv = d_kv
         self.self_attn = nn.MultiheadAttention(d, heads, dropout=dropout, batch_first=True)
-        self.q = nn.Linear(d, d)
-        self.o = nn.Linear(d, d)
+        self.q = nn.Linear(d, d_kv)
+        self.o = nn.Linear(d_kv, d)
         self.ff = nn.Sequential(nn.Linear(d, d_ff), nn.GELU(), nn.Dropout(dropout), nn.Linear(d_ff, d))
         self.n1, self.n2, self.n3 = nn.LayerNorm(d), nn.LayerNorm(d), nn.LayerNorm(d)
         self.drop = nn.Dropout(dropout)
@@ -40,11 +41,11 @@ class DecoderLayer(nn.Module):
     def forward(self, x: Tensor, keys: Tensor, values: Tensor, key_pad: Tensor, causal: Tensor) -> Tensor:
         h = self.n1(x)
         x = x + self.drop(self.self_attn(h, h, h, attn_mask=causal, need_weights=False)[0])
-        b, t, d = x.shape
-        q = self.q(self.n2(x)).view(b, t, self.heads, d // self.heads).transpose(1, 2)
+        b, t, _ = x.shape
+        q = self.q(self.n2(x)).view(b, t, self.heads, self.d_kv // self.heads).transpose(1, 2)
         mask = ~key_pad[:, None, None, :]
         a = nn.functional.scaled_dot_product_attention(q, keys, values, attn_mask=mask)
-        x = x + self.drop(self.o(a.transpose(1, 2).reshape(b, t, d)))
+        x = x + self.drop(self.o(a.transpose(1, 2).reshape(b, t, self.d_kv)))
         return x + self.drop(self.ff(self.n3(x)))
 
 
@@ -55,6 +56,7 @@ class NetConfig:
     n_layers: int = 2
     d_ff: int = 768
     dropout: float = 0.1
+    d_kv: int = 128  # width of the instruction's keys/values: the cost per input token
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -73,7 +75,7 @@ class PlannerNet(nn.Module):
         v = vocab()
         self.register_buffer("static_mask", torch.stack([
             torch.tensor(v.object_ok), torch.tensor(v.parent_ok)]).float())
-        self.mem_kv = nn.Linear(HIDDEN, 2 * d)
+        self.mem_kv = nn.Linear(HIDDEN, 2 * cfg.d_kv)
         self.type_proj = nn.Linear(HIDDEN, d)
         self.type_delta = nn.Embedding(n_types, d)
         nn.init.zeros_(self.type_delta.weight)
@@ -81,7 +83,7 @@ class PlannerNet(nn.Module):
         self.bos = nn.Parameter(torch.zeros(d))
         self.slot_emb = nn.ModuleDict({s: nn.Embedding(sizes[s], d) for s in SLOTS if s not in TYPE_SLOTS})
         self.type_slot_emb = nn.Embedding(len(TYPE_SLOTS), d)
-        self.layers = nn.ModuleList(DecoderLayer(d, cfg.n_heads, cfg.d_ff, cfg.dropout) for _ in range(cfg.n_layers))
+        self.layers = nn.ModuleList(DecoderLayer(d, cfg.n_heads, cfg.d_ff, cfg.dropout, cfg.d_kv) for _ in range(cfg.n_layers))
         self.norm = nn.LayerNorm(d)
         self.heads = nn.ModuleDict({s: nn.Linear(d, d if s in TYPE_SLOTS else sizes[s]) for s in SLOTS})
         self.type_bias = nn.Parameter(torch.zeros(len(TYPE_SLOTS), n_types))
