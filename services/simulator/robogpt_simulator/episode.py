@@ -164,20 +164,20 @@ def plan_start(plan: FloorPlan) -> tuple[float, float]:
 
 
 def assign_parents(world: World) -> None:
-    """Each movable object goes in the smallest receptacle box around its position (else: on the floor)."""
+    """Each movable object goes in the closable container that strictly holds it (the nearest, if
+    several), else the smallest receptacle box around its position, else it stays on the floor."""
     receptacles = [o for o in world.live() if o.receptacle]
     for obj in world.live():
         if obj.fixed:
             continue
         x, y, z = obj.position
-        best: SimObject | None = None
-        for r in receptacles:
-            if r is obj or (not r.fixed and r.position[1] > y - 0.005):
-                continue
-            if not _holds(r, x, y, z):
-                continue
-            if best is None or r.box.footprint < best.box.footprint:
-                best = r
+        cands = [r for r in receptacles if r is not obj and not (not r.fixed and r.position[1] > y - 0.005)
+                 and _holds(r, x, y, z)]
+        closable = [r for r in cands if r.openable and r.object_type in CONTAINERS]
+        if closable:  # double-door cabinets overlap: AI2-THOR ids sit at the hinge, take the nearest
+            best = min(closable, key=lambda r: (r.position[0] - x) ** 2 + (r.position[2] - z) ** 2)
+        else:
+            best = min(cands, key=lambda r: r.box.footprint, default=None)
         if best is not None:
             best.children.append(obj.object_id)
             obj.parent = best.object_id
@@ -189,7 +189,7 @@ def _holds(r: SimObject, x: float, y: float, z: float) -> bool:
     lo, hi = r.box.lo, r.box.hi
     if r.openable and r.object_type in CONTAINERS:
         top = hi[1] if r.object_type == "Fridge" else min(hi[1], (lo[1] + hi[1]) / 2 + 0.02)
-        return r.box.contains_xz(x, z) and lo[1] <= y <= top
+        return r.box.contains_xz(x, z) and max(lo[1], 0.03) <= y <= top  # not lying on the room's floor
     # floor furniture's height is nominal (a dining table is 0.7-1.0 m): allow more slack above it
     slack = 0.35 if r.fixed and r.box.lo[1] <= 0.01 else 0.12
     return r.box.contains_xz(x, z, margin=0.08) and lo[1] - 0.05 <= y <= hi[1] + slack
