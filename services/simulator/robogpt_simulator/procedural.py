@@ -45,7 +45,7 @@ def _spot(rng: random.Random, plan: FloorPlan, recep_type: str, obj_type: str) -
     f = rng.choice(cands)
     box = box_for(f.object_type, f.position, f.interaction_pose[2] if f.interaction_pose else None)
     if f.object_type in CONTAINERS or f.object_type.endswith("Basin"):
-        y = box.lo[1] + 0.02
+        y = max(box.lo[1] + 0.02, 0.05)  # on the container's own floor, above the room's
     else:
         y = box.hi[1]
     mx = min(0.06, (box.hi[0] - box.lo[0]) / 3)
