@@ -86,3 +86,21 @@ def test_embeddings_resolve_words_the_lexicon_lacks():
     assert texts(matcher.match(["grab the chef's knife"])) == ["Pickup Knife"]
     with pytest.raises(MatchError):
         matcher.match(["find the spaceship"])
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+WORDS = ["find", "pick up", "put", "the", "it", "in", "apple", "fridge", "open", "close", "turn on", "lamp",
+         "slice", "knife", "heat", "wash", "banana", "left", "go to", ",", "and", "then", "sink", "a", "mug"]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.lists(st.sampled_from(WORDS), max_size=8).map(" ".join) | st.text(max_size=40), max_size=5))
+def test_any_subgoals_give_valid_steps_or_a_match_error(subgoals_):
+    try:
+        steps = MATCHER.match(subgoals_)
+    except MatchError:
+        return
+    names = MATCHER.ontology.objects
+    assert all(s.object in names for s in steps)

@@ -117,3 +117,23 @@ async def test_any_text_gives_a_valid_plan_or_422(template, text):
         assert exc.status == 422
         return
     assert valid(result.steps)
+
+
+def test_spelling_and_politeness_normalisation(template):
+    model = template._models[False]
+    assert model.spell("put the aple in the fridg") == "put the apple in the fridge"
+    from robogpt_planner.slots import model_text
+
+    assert model_text("Hi robot, could you please put the apple away? Thank you so much!") == "put the apple away?"
+
+
+def test_perturbations_are_deterministic():
+    from robogpt_planner.evaluate import perturb
+
+    text = "Put a clean bar of soap in the tub."
+    assert perturb(text, "typos", 3) == perturb(text, "typos", 3)
+    assert any(perturb(text, "typos", seed) != text for seed in range(10))
+    assert perturb(text, "lower", 0) == text.lower()
+    assert perturb(text, "polite", 0).startswith("Hi robot, could you please put a clean")
+    with pytest.raises(ValueError):
+        perturb(text, "shout", 0)

@@ -37,6 +37,7 @@ def eval_(
     backend: Annotated[str | None, typer.Option(help="robo, template, hf, openai (default: the service's)")] = None,
     with_steps: Annotated[bool, typer.Option("--with-steps", help="pass each record's low_level as steps")] = False,
     limit: Annotated[int | None, typer.Option(min=1, help="only the first N records")] = None,
+    perturb: Annotated[str | None, typer.Option(help="rewrite each instruction: lower, typos, polite")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Print HLP ACC overall and per task type / category, step accuracy, confusion and latency."""
@@ -47,7 +48,11 @@ def eval_(
     from robogpt_planner.main import build_service  # noqa: PLC0415
     from robogpt_planner.settings import PlannerSettings  # noqa: PLC0415
 
+    from robogpt_planner.evaluate import PERTURBATIONS  # noqa: PLC0415
     from robogpt_planner.registry import FACTORIES  # noqa: PLC0415
+
+    if perturb is not None and perturb not in PERTURBATIONS:
+        raise typer.BadParameter(f"one of {', '.join(PERTURBATIONS)}", param_hint="--perturb")
 
     if backend is not None and backend not in FACTORIES:
         raise typer.BadParameter(f"unknown backend {backend!r}; known: {', '.join(sorted(FACTORIES))}",
@@ -62,7 +67,7 @@ def eval_(
         settings = PlannerSettings(backends=[backend], default_backend=backend) if backend else PlannerSettings()
         service = build_service(settings)
         await service.warmup()
-        return await evaluate(service, records, backend=backend, with_steps=with_steps)
+        return await evaluate(service, records, backend=backend, with_steps=with_steps, perturbation=perturb)
 
     try:
         result = asyncio.run(run())
@@ -72,6 +77,7 @@ def eval_(
     except (PlanError, KeyError) as exc:
         raise typer.BadParameter(f"a record has no usable reference plan: {exc}", param_hint="FILE") from exc
     out = result.as_dict()
+    out["perturbation"] = perturb
     if as_json:
         typer.echo(json.dumps(out))
         return
@@ -79,7 +85,8 @@ def eval_(
 
 
 def _print(out: dict, file: Path, with_steps: bool) -> None:
-    mode = "goal + steps" if with_steps else "goal only"
+    mode = ("goal + steps" if with_steps else "goal only") + (f", perturbed: {out['perturbation']}"
+                                                                 if out.get("perturbation") else "")
     console.print(f"[bold]{file.name}[/bold]  backend={out['backend']}  model={out['model']}  ({mode})")
     console.print(
         f"HLP ACC [bold]{_pct(out['hlp_acc'])}[/bold] ({out['correct']}/{out['n']})   "

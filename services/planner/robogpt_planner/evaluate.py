@@ -8,6 +8,7 @@ per-instruction time of the backend (no HTTP).
 
 from __future__ import annotations
 
+import random
 import statistics
 import time
 from collections import Counter
@@ -23,11 +24,34 @@ from robogpt_shared.plan import HlpReport, plan_task_type, read_jsonl, record_ty
 from robogpt_planner.service import PlannerService
 
 
-def request_for(record: Mapping[str, Any], *, with_steps: bool, backend: str | None) -> PlanRequest:
+PERTURBATIONS = ("lower", "typos", "polite")
+
+
+def perturb(text: str, kind: str, seed: int) -> str:
+    """The instruction as users also write it: all lower case, with typos (one in four words of 4+
+    letters gets two letters swapped or one dropped), or wrapped in politeness."""
+    rng = random.Random(seed)
+    if kind == "lower":
+        return text.lower()
+    if kind == "polite":
+        body = text.strip().rstrip(".!")
+        return f"Hi robot, could you please {body[:1].lower()}{body[1:]}? Thank you so much!"
+    if kind == "typos":
+        words = text.split()
+        for i, w in enumerate(words):
+            if len(w) >= 4 and w.isalpha() and rng.random() < 0.25:
+                j = rng.randrange(len(w) - 1)
+                words[i] = w[:j] + w[j + 1] + w[j] + w[j + 2:] if rng.random() < 0.5 else w[:j] + w[j + 1:]
+        return " ".join(words)
+    raise ValueError(f"unknown perturbation {kind!r}; known: {PERTURBATIONS}")
+
+
+def request_for(
+    record: Mapping[str, Any], *, with_steps: bool, backend: str | None, perturbation: str | None = None, seed: int = 0
+) -> PlanRequest:
     steps = record.get("low_level") if with_steps else None
-    return PlanRequest(
-        instruction=record["instruction"], prefix=record.get("prefix"), steps=steps or None, backend=backend
-    )
+    instruction = perturb(record["instruction"], perturbation, seed) if perturbation else record["instruction"]
+    return PlanRequest(instruction=instruction, prefix=record.get("prefix"), steps=steps or None, backend=backend)
 
 
 def percentile(values: Sequence[float], q: float) -> float:
@@ -70,13 +94,14 @@ async def evaluate(
     *,
     backend: str | None = None,
     with_steps: bool = False,
+    perturbation: str | None = None,
 ) -> Evaluation:
     chosen = service.backend(backend)
     result = Evaluation(backend=chosen.name, model=chosen.model)
-    for record in records:
+    for i, record in enumerate(records):
         ref = reference_plan(record)
         group = record_type(record)
-        request = request_for(record, with_steps=with_steps, backend=chosen.name)
+        request = request_for(record, with_steps=with_steps, backend=chosen.name, perturbation=perturbation, seed=i)
         start = time.perf_counter()
         try:
             pred = (await service.plan(request)).plan

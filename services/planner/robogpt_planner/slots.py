@@ -12,11 +12,14 @@ Fitting takes about a minute on two cores, so the fitted parameters are shipped
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
+import re
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +36,17 @@ _VECTORIZERS: dict[str, dict[str, Any]] = {
 }
 
 
+_POLITE = re.compile(
+    r"\b(?:please|pls|kindly|thank you(?: so much| very much)?|thanks(?: a lot)?|could you(?: please)?|"
+    r"would you(?: please)?|can you(?: please)?|would you mind|i would like you to|i'd like you to|"
+    r"(?:hi|hello|hey)(?: there)?(?: robot)?|dear robot|be so kind as to|if you don't mind)\b[,!?.]*"
+)
+
+
 def model_text(instruction: str, steps: Sequence[str] | None = None) -> str:
-    """What the classifier reads: the goal, then (with-steps model) the step-by-step instructions."""
-    text = " ".join(instruction.lower().split())
+    """What the classifier reads: the goal without politeness, then (with-steps model) the
+    step-by-step instructions."""
+    text = " ".join(_POLITE.sub(" ", instruction.lower()).split())
     if steps:
         text += " | " + " ".join(" ".join(s.lower().split()) for s in steps)
     return text
@@ -73,6 +84,25 @@ class SlotModel:
     @property
     def with_steps(self) -> bool:
         return bool(self.meta.get("with_steps"))
+
+    def spell(self, text: str) -> str:
+        """Words the training data never had, replaced by the closest word it had ("fridg" → "fridge")."""
+        known, by_initial = self._known_words
+        out = []
+        for word in re.findall(r"\w+|\W+", text):
+            if word.isalpha() and len(word) >= 4 and word not in known:
+                close = difflib.get_close_matches(word, by_initial.get(word[0], ()), n=1, cutoff=0.8)
+                word = close[0] if close else word
+            out.append(word)
+        return "".join(out)
+
+    @cached_property
+    def _known_words(self) -> tuple[frozenset[str], dict[str, list[str]]]:
+        words = frozenset(t for t in self.vectorizers["word"].vocabulary_ if " " not in t)
+        by_initial: dict[str, list[str]] = {}
+        for w in sorted(words):
+            by_initial.setdefault(w[0], []).append(w)
+        return words, by_initial
 
     def features(self, texts: Sequence[str]) -> sparse.csr_matrix:
         return sparse.hstack([self.vectorizers[k].transform(texts) for k in sorted(self.vectorizers)], format="csr")

@@ -59,7 +59,7 @@ class TemplateBackend:
             if not idx:
                 continue
             model = self._models[with_steps]
-            texts = [model_text(requests[i].instruction, requests[i].steps) for i in idx]
+            texts = [model.spell(model_text(requests[i].instruction, requests[i].steps)) for i in idx]
             for i, scores in zip(idx, model.scores(texts), strict=True):
                 goal = decode_goal(scores)
                 out[i] = apply_text_rules(goal, requests[i].instruction, requests[i].prefix)
