@@ -8,21 +8,8 @@ from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from functools import cache
-from typing import Protocol
 
 import numpy as np
-
-
-class Embedder(Protocol):
-    dim: int
-
-    def encode(self, texts: Sequence[str]) -> np.ndarray:
-        """Unit-length float32 rows, one per text, in order."""
-        ...
-
-    def cached(self, text: str) -> bool:
-        """Whether `text` is embedded already (encoding it costs no model call)."""
-        ...
 
 
 def default_model_path() -> str:
