@@ -27,6 +27,12 @@ def tiny_model(tmp_path_factory):
     return tiny_lm.build(tmp_path_factory.mktemp("tiny-gpt2"))
 
 
+@pytest.fixture(scope="session")
+def tiny_llama(tmp_path_factory):
+    pytest.importorskip("torch").set_num_threads(1)
+    return tiny_lm.build(tmp_path_factory.mktemp("tiny-llama"), arch="llama")
+
+
 def backend(path, adapter=None) -> HFBackend:
     return HFBackend(PlannerSettings(hf_model_path=path, hf_adapter_path=adapter), Matcher())
 
@@ -39,6 +45,13 @@ async def test_tiny_model_plans_what_it_learned(tiny_model):
         result = await hf.plan(PlanRequest(instruction=instruction, options={"max_new_tokens": 160}))
         assert result.steps == plan, result.subgoals
         assert result.subgoals[0].startswith("find a")
+
+
+async def test_llama_architecture_too(tiny_llama):
+    hf = backend(tiny_llama)
+    await hf.warmup()
+    instruction, plan = next(iter(tiny_lm.MEMORISED.items()))
+    assert (await hf.plan(PlanRequest(instruction=instruction, options={"max_new_tokens": 160}))).steps == plan
 
 
 async def test_unfamiliar_text_is_a_clear_error_not_a_crash(tiny_model):

@@ -18,10 +18,11 @@ MEMORISED = {
 EOS = "<eos>"
 
 
-def build(path: Path, steps: int = 300) -> Path:
+def build(path: Path, steps: int = 300, arch: str = "gpt2") -> Path:
+    """`arch`: "gpt2" or "llama" (the architecture of a Llama-7B RoboPlanner fine-tune, 2 tiny layers)."""
     import torch
     from tokenizers import Tokenizer, decoders, models, pre_tokenizers, trainers
-    from transformers import GPT2Config, GPT2LMHeadModel, PreTrainedTokenizerFast
+    from transformers import GPT2Config, GPT2LMHeadModel, LlamaConfig, LlamaForCausalLM, PreTrainedTokenizerFast
 
     torch.manual_seed(0)
     texts = [text_prompt(PlanRequest(instruction=i)) + text_target(p) for i, p in MEMORISED.items()]
@@ -31,9 +32,14 @@ def build(path: Path, steps: int = 300) -> Path:
     bpe.train_from_iterator(texts, trainers.BpeTrainer(vocab_size=400, special_tokens=[EOS, "<pad>"],
                                                        initial_alphabet=pre_tokenizers.ByteLevel.alphabet()))
     tokenizer = PreTrainedTokenizerFast(tokenizer_object=bpe, eos_token=EOS, pad_token="<pad>")
-    config = GPT2Config(vocab_size=len(tokenizer), n_positions=256, n_embd=64, n_layer=2, n_head=2,
-                        eos_token_id=tokenizer.eos_token_id, bos_token_id=tokenizer.eos_token_id)
-    model = GPT2LMHeadModel(config)
+    ids = {"eos_token_id": tokenizer.eos_token_id, "bos_token_id": tokenizer.eos_token_id}
+    if arch == "llama":
+        model = LlamaForCausalLM(LlamaConfig(vocab_size=len(tokenizer), hidden_size=64, intermediate_size=128,
+                                             num_hidden_layers=2, num_attention_heads=2, num_key_value_heads=2,
+                                             max_position_embeddings=512, **ids))
+    else:
+        model = GPT2LMHeadModel(GPT2Config(vocab_size=len(tokenizer), n_positions=256, n_embd=64, n_layer=2,
+                                           n_head=2, **ids))
     batch = [tokenizer(t + EOS, return_tensors="pt")["input_ids"][0] for t in texts]
     optimizer = torch.optim.Adam(model.parameters(), lr=3e-3)
     model.train()

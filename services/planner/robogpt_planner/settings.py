@@ -30,6 +30,8 @@ class PlannerSettings(ServiceSettings):
     hf_model_path: Path | None = None
     hf_adapter_path: Path | None = None
     hf_device: str = "cpu"
+    hf_dtype: str = Field("auto", pattern="^(auto|float32|float16|bfloat16)$",
+                          description="auto: float32 on CPU, float16 on CUDA")
     # openai: any OpenAI-compatible server (vLLM, llama.cpp server)
     openai_base_url: str | None = None
     openai_model: str = "roboplanner"

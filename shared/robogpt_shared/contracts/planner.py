@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.plan import PlanStep
@@ -85,6 +85,12 @@ class PlanBatchItem(Contract):
 
     result: PlanResponse | None = None
     error: PlanItemError | None = None
+
+    @model_validator(mode="after")
+    def _one_of(self) -> PlanBatchItem:
+        if (self.result is None) == (self.error is None):
+            raise ValueError("a batch item has exactly one of result / error")
+        return self
 
 
 class PlanBatchResponse(Contract):

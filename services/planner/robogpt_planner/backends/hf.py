@@ -32,6 +32,7 @@ class HFBackend:
         self.path = settings.hf_model_path
         self.adapter = settings.hf_adapter_path
         self.device = settings.hf_device
+        self.dtype = settings.hf_dtype
         self.model = str(self.path) if self.path else "unset"
         self._matcher = matcher
         self._warm_matcher = warm_matcher
@@ -66,8 +67,9 @@ class HFBackend:
         import torch  # noqa: PLC0415
         from transformers import AutoModelForCausalLM, AutoTokenizer  # noqa: PLC0415
 
+        name = self.dtype if self.dtype != "auto" else ("float16" if self.device.startswith("cuda") else "float32")
         tokenizer = AutoTokenizer.from_pretrained(self.path, local_files_only=True)
-        lm = AutoModelForCausalLM.from_pretrained(self.path, local_files_only=True, dtype=torch.float32)
+        lm = AutoModelForCausalLM.from_pretrained(self.path, local_files_only=True, dtype=getattr(torch, name))
         if self.adapter is not None:
             from peft import PeftModel  # noqa: PLC0415
 
