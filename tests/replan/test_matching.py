@@ -24,9 +24,10 @@ def test_dev_set_meets_the_targets(service):
     assert s.abstain_recall == 1.0
 
 
-def test_heldout_cases_keep_precision(service):
-    """data/replan/replan_heldout.jsonl: cases written for this service, none from the dev set."""
-    cases = load_cases(DATA / "replan_heldout.jsonl")
+@pytest.mark.parametrize("name", ["replan_heldout.jsonl", "replan_test.jsonl"])
+def test_heldout_cases_keep_precision(service, name):
+    """Cases written for this service, none from the dev set (data/replan/README.md)."""
+    cases = load_cases(DATA / name)
     dev_targets = {c.target.lower() for c in load_cases(DATA / "replan_dev.jsonl")}
     assert not any(c.target.lower() in dev_targets and c.expected is None for c in cases)
     s = score(cases, [p for p, _ in asyncio.run(predict(service, cases))])
