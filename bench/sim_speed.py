@@ -15,19 +15,18 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import argparse  # noqa: E402
-import socket  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
+import argparse
+import socket
+import subprocess
+import sys
+import time
 
-import httpx  # noqa: E402
-
-from robogpt_shared.contracts.simulator import ResetRequest  # noqa: E402
-from robogpt_simulator.backends.builtin import BuiltinSimulator  # noqa: E402
-from robogpt_simulator.dataset import load_split  # noqa: E402
-from robogpt_simulator.render import render_frames  # noqa: E402
-from robogpt_simulator.replay import to_action  # noqa: E402
+import httpx
+from robogpt_shared.contracts.simulator import ResetRequest
+from robogpt_simulator.backends.builtin import BuiltinSimulator
+from robogpt_simulator.dataset import load_split
+from robogpt_simulator.render import render_frames
+from robogpt_simulator.replay import to_action
 
 
 def in_process(trajs: list[tuple[str, dict]], render: bool) -> tuple[int, float]:

@@ -78,7 +78,7 @@ def _is_pose_object(object_id: str, poses: dict) -> bool:
 def _visited(traj: dict) -> set[tuple[int, int]]:
     """Grid cells the expert stands on (MoveAhead is 0.25 m along the facing direction)."""
     init = traj["scene"]["init_action"]
-    x, z, rot = round(init["x"] / 0.25), round(init["z"] / 0.25), int(round(init["rotation"])) % 360
+    x, z, rot = round(init["x"] / 0.25), round(init["z"] / 0.25), round(init["rotation"]) % 360
     cells = {(x, z)}
     step = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}
     for act in traj["plan"]["low_actions"]:

@@ -8,10 +8,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-
 from robogpt_shared.contracts.simulator import Action, ResetRequest
 from robogpt_shared.geometry import Camera
-
 from robogpt_simulator.backends.builtin import BuiltinSimulator
 from robogpt_simulator.render import render_frames
 from robogpt_simulator.visibility import visibility

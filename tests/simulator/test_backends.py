@@ -1,16 +1,15 @@
 """Every backend passes the same conformance check; the AI2-THOR adapter runs on a fake controller."""
 
 import pytest
-
 from robogpt_shared.contracts.simulator import Action, InvalidReset, ProceduralSpec, ResetRequest
 from robogpt_shared.kit.errors import Unavailable
-
 from robogpt_simulator.backends.base import Simulator
 from robogpt_simulator.backends.builtin import BuiltinSimulator
 from robogpt_simulator.backends.thor import ThorSimulator, default_controller
 from robogpt_simulator.conformance import assert_conforms, run_conformance
 from robogpt_simulator.dataset import load_split
 from robogpt_simulator.replay import to_action
+
 from tests.simulator.fake_thor import FakeController
 
 TRAJ = "valid_seen/pick_two_obj_and_place-KeyChain-None-Sofa-202/trial_T20190908_102840_789300"

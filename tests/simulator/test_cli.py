@@ -6,10 +6,9 @@ import tarfile
 
 import typer
 import zstandard
-from typer.testing import CliRunner
-
 from robogpt_cli.commands.sim import app as sim_app
 from robogpt_simulator.dataset import load_split
+from typer.testing import CliRunner
 
 root = typer.Typer()
 root.add_typer(sim_app, name="sim")
@@ -25,7 +24,7 @@ def _write_trajs(tmp_path, n=3):
 
 
 def test_replay_folder_and_corrupt_file_json(tmp_path):
-    folder, rows = _write_trajs(tmp_path)
+    folder, _rows = _write_trajs(tmp_path)
     (folder / "bad").mkdir()
     (folder / "bad" / "traj_data.json").write_text('{"scene": ')
     r = CliRunner().invoke(root, ["sim", "replay", str(folder), "--json"])
@@ -37,7 +36,7 @@ def test_replay_folder_and_corrupt_file_json(tmp_path):
 
 
 def test_replay_tar_zst_and_single_file(tmp_path):
-    folder, rows = _write_trajs(tmp_path, 2)
+    folder, _rows = _write_trajs(tmp_path, 2)
     buf = io.BytesIO()
     with tarfile.open(fileobj=buf, mode="w") as tar:
         for p in sorted(folder.rglob("traj_data.json")):

@@ -1,7 +1,6 @@
 """Procedural episodes (hidden objects, N objects, missing appliances, compound) and their goals."""
 
 import pytest
-
 from robogpt_shared.contracts.simulator import (
     Action,
     InvalidProceduralSpec,
@@ -9,7 +8,6 @@ from robogpt_shared.contracts.simulator import (
     ResetRequest,
     UnknownScene,
 )
-
 from robogpt_simulator import dynamics
 from robogpt_simulator.backends.builtin import BuiltinSimulator
 from robogpt_simulator.procedural import build_procedural
@@ -120,7 +118,6 @@ def test_bad_specs(spec, exc):
 
 def test_procedural_reset_over_http():
     from fastapi.testclient import TestClient
-
     from robogpt_simulator.main import create_app
 
     with TestClient(create_app()) as client:

@@ -1,13 +1,18 @@
 """Frames: shapes and codecs, depth consistent with the shared camera, segmentation, mask interaction."""
 
 import numpy as np
-
 from robogpt_shared.contracts.simulator import Action, ResetRequest
-from robogpt_shared.geometry import decode_depth, decode_rgb, decode_segmentation, encode_segmentation, unproject
-
+from robogpt_shared.geometry import (
+    decode_depth,
+    decode_rgb,
+    decode_segmentation,
+    encode_segmentation,
+    unproject,
+)
 from robogpt_simulator.backends.builtin import BuiltinSimulator
 from robogpt_simulator.render import render_frames
 from robogpt_simulator.topdown import topdown_png
+
 from tests.simulator.conftest import make_traj
 
 FRIDGE = "Fridge|-02.10|+00.00|+01.09"

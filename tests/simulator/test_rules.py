@@ -1,7 +1,6 @@
 """The rules an agent meets: visibility and reach, closed containers, accept rules, ALFRED's state changes."""
 
 import pytest
-
 from robogpt_shared.contracts.simulator import (
     Action,
     EpisodeNotStarted,

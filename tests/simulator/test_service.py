@@ -5,7 +5,6 @@ import json
 import httpx
 import pytest
 from fastapi.testclient import TestClient
-
 from robogpt_shared.clients.simulator import SimulatorClient
 from robogpt_shared.contracts.simulator import (
     Action,
@@ -16,10 +15,10 @@ from robogpt_shared.contracts.simulator import (
     UnknownObject,
     UnknownTrajectory,
 )
-
 from robogpt_simulator.inprocess import InProcessSimulatorClient
 from robogpt_simulator.main import build_service, create_app
 from robogpt_simulator.settings import SimulatorSettings
+
 from tests.simulator.conftest import make_traj
 
 TRAJ = "valid_seen/pick_two_obj_and_place-KeyChain-None-Sofa-202/trial_T20190908_102840_789300"
@@ -92,7 +91,6 @@ def test_bad_steps_are_4xx_and_leave_state_intact(client):
 
 def test_oversized_mask_is_rejected(client):
     import numpy as np
-
     from robogpt_shared.geometry import encode_segmentation
 
     ep = _reset(client, traj_data=make_traj())

@@ -17,18 +17,18 @@ def _group() -> None:
 
 @app.command("replay")
 def replay(
-    paths: list[Path] = typer.Argument(..., help="traj_data.json files, folders of them, .tar.zst archives of "
-                                       "them, or the shipped data/alfred_traj/*.jsonl.zst"),
+    paths: list[Path] = typer.Argument(  # noqa: B008
+        ..., help="traj_data.json files, folders of them, .tar.zst archives of them, or data/alfred_traj/*.jsonl.zst"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object (per-file results + summary)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only failures and the summary"),
 ) -> None:
     """Replay each trajectory's expert `plan.low_actions` from its initial state; report success and
     the failures by cause, per input and in total: {"total", "success", "by_failure_cause"}."""
     from rich.console import Console
-
     from robogpt_simulator.backends.builtin import BuiltinSimulator
     from robogpt_simulator.dataset import iter_traj_files
-    from robogpt_simulator.replay import as_dict, replay as run_replay, summarise
+    from robogpt_simulator.replay import as_dict, summarise
+    from robogpt_simulator.replay import replay as run_replay
 
     console = Console(stderr=as_json)
     sim = BuiltinSimulator(render=False)
@@ -60,12 +60,11 @@ def replay(
 @app.command("topdown")
 def topdown(
     trajectory: str = typer.Argument(..., help="a shipped trajectory id (valid_seen/<task>/<trial>) or a traj_data.json"),
-    out: Path = typer.Option(Path("topdown.png"), help="where the PNG goes"),
+    out: Path = typer.Option(Path("topdown.png"), help="where the PNG goes"),  # noqa: B008
     replay_expert: bool = typer.Option(False, "--replay", help="draw the state after the expert's actions"),
 ) -> None:
     """Draw a top-down PNG of an episode's scene: reachable cells, object boxes, the agent."""
     from robogpt_shared.contracts.simulator import ResetRequest
-
     from robogpt_simulator.backends.builtin import BuiltinSimulator
     from robogpt_simulator.replay import to_action
     from robogpt_simulator.topdown import topdown_png

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
-
 from robogpt_shared.contracts.simulator import (
     GoalResponse,
     ResetRequest,

@@ -15,7 +15,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-
 from robogpt_shared.contracts.simulator import (
     Action,
     EpisodeNotStarted,

@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 import zstandard
-
 from robogpt_shared.contracts.simulator import UnknownTrajectory
 
 DEFAULT_DIR = Path(__file__).resolve().parents[3] / "data" / "alfred_traj"

@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
-
 from robogpt_shared.contracts.simulator import CorruptTrajectory, GoalSpec
 
 from robogpt_simulator.scene import FloorPlan, load_floor_plan
@@ -138,7 +137,7 @@ def build_world(plan: FloorPlan, movables: list[tuple[str, tuple[float, float, f
         x, z = plan_start(plan)
         agent = Agent(x, z, 0, 30, 0.9010459 + AGENT_EYE_OFFSET)
     else:
-        agent = Agent(init.x, init.z, int(round(init.rotation)) % 360, int(round(init.horizon)), init.y + AGENT_EYE_OFFSET)
+        agent = Agent(init.x, init.z, round(init.rotation) % 360, round(init.horizon), init.y + AGENT_EYE_OFFSET)
     world = World(plan, objects, agent, extra_cells=frozenset({(round(agent.x / 0.25), round(agent.z / 0.25))}))
     for f in plan.fixed:
         if f.object_type in removed_types:

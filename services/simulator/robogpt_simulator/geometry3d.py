@@ -109,7 +109,7 @@ class Box:
 
 
 def size_of(obj_type: str) -> tuple[float, float, float, str]:
-    if obj_type.endswith("Sliced") or obj_type.endswith("Cracked"):
+    if obj_type.endswith(("Sliced", "Cracked")):
         return _SLICE
     return _SIZES.get(obj_type, _DEFAULT)
 

@@ -3,6 +3,8 @@ calling a SimulatorService directly (no HTTP), with the same errors and the same
 
 from __future__ import annotations
 
+from typing import Self
+
 from robogpt_shared.contracts.simulator import (
     Action,
     GoalResponse,
@@ -27,7 +29,7 @@ class InProcessSimulatorClient:
             service = build_service(settings or SimulatorSettings())
         self._service = service
 
-    async def __aenter__(self) -> InProcessSimulatorClient:
+    async def __aenter__(self) -> Self:
         return self
 
     async def __aexit__(self, *exc: object) -> None:

@@ -8,7 +8,6 @@ objects that are not visible (further than 1.5 m, enclosed) are skipped; the bes
 from __future__ import annotations
 
 import numpy as np
-
 from robogpt_shared.contracts.simulator import InvalidMask, MaskTooLarge
 from robogpt_shared.geometry import Camera, FrameDecodeError, decode_segmentation
 

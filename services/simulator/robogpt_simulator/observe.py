@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from robogpt_shared.contracts.simulator import Frames, Observation, ObjectState
+from robogpt_shared.contracts.simulator import Frames, ObjectState, Observation
 from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, encode_depth, encode_rgb, encode_segmentation
 
 from robogpt_simulator.visibility import visibility

@@ -14,7 +14,6 @@ import zlib
 from functools import lru_cache
 
 import numpy as np
-
 from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, Pose, camera_position, camera_rotation, pixel_rays
 
 from robogpt_simulator.world import CONTAINERS, World
@@ -53,7 +52,7 @@ def _enter_exit(origin, inv, lo, hi, rows: slice, cols: slice):
     return t_in, t_out
 
 
-_EDGES = np.array([(i, j) for i in range(8) for j in range(i + 1, 8) if bin(i ^ j).count("1") == 1])
+_EDGES = np.array([(i, j) for i in range(8) for j in range(i + 1, 8) if (i ^ j).bit_count() == 1])
 
 
 def _pixel_rects(corners: np.ndarray, pose, camera: Camera) -> list[tuple[int, int, int, int] | None]:

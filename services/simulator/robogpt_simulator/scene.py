@@ -19,8 +19,8 @@ from functools import cache, cached_property
 from importlib import resources
 
 import numpy as np
-
 from robogpt_shared.contracts.simulator import UnknownScene
+
 from robogpt_simulator.geometry3d import Vec3, parse_object_id
 
 GRID = 0.25

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pydantic import Field
 from pydantic_settings import SettingsConfigDict
-
 from robogpt_shared.kit.settings import ServiceSettings
 
 from robogpt_simulator.dataset import DEFAULT_DIR

@@ -11,7 +11,6 @@ when matching masks). Occlusion between objects is not modelled: AI2-THOR ray-ca
 from __future__ import annotations
 
 import numpy as np
-
 from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, camera_position, project
 
 from robogpt_simulator.world import SimObject, World

@@ -15,7 +15,6 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-
 from robogpt_shared.contracts.simulator import (
     NAV_ACTIONS,
     Action,
@@ -24,8 +23,8 @@ from robogpt_shared.contracts.simulator import (
     Frames,
     GoalStatus,
     InvalidReset,
-    Observation,
     ObjectState,
+    Observation,
     ResetRequest,
     StateResponse,
     StepResult,
@@ -87,13 +86,13 @@ class ThorSimulator:
             self._controller = self._factory(opts.frame_size, opts.frame_size)
         c = self._controller
         c.reset(scene["floor_plan"])
-        c.step(dict(action="Initialize", gridSize=0.25, cameraY=0.75, renderImage=True, renderDepthImage=True,
-                    renderClassImage=True, renderObjectImage=True, visibilityDistance=1.5, makeAgentsVisible=False))
-        c.step(dict(action="SetObjectPoses", objectPoses=scene["object_poses"]))
+        c.step({"action": "Initialize", "gridSize": 0.25, "cameraY": 0.75, "renderImage": True, "renderDepthImage": True,
+                    "renderClassImage": True, "renderObjectImage": True, "visibilityDistance": 1.5, "makeAgentsVisible": False})
+        c.step({"action": "SetObjectPoses", "objectPoses": scene["object_poses"]})
         if scene.get("dirty_and_empty"):
-            c.step(dict(action="SetStateOfAllObjects", StateChange="CanBeDirty", forceAction=True))
-            c.step(dict(action="SetStateOfAllObjects", StateChange="CanBeFilled", forceAction=False))
-        c.step(dict(action="SetObjectToggles", objectToggles=scene.get("object_toggles", [])))
+            c.step({"action": "SetStateOfAllObjects", "StateChange": "CanBeDirty", "forceAction": True})
+            c.step({"action": "SetStateOfAllObjects", "StateChange": "CanBeFilled", "forceAction": False})
+        c.step({"action": "SetObjectToggles", "objectToggles": scene.get("object_toggles", [])})
         self._event = c.step(dict(scene["init_action"]))
         self.heated, self.cooled, self.cleaned = set(), set(), set()
         self.steps = self.failures = 0
@@ -159,24 +158,24 @@ class ThorSimulator:
             horizon = round(agent["cameraHorizon"]) + (15 if name == "LookDown" else -15)
             if not -30 <= horizon <= 60:
                 return False, f"horizon {horizon} outside [-30, 60]"
-            cmd = dict(action="TeleportFull", x=agent["position"]["x"], y=agent["position"]["y"],
-                       z=agent["position"]["z"], rotation=agent["rotation"]["y"], horizon=horizon,
-                       rotateOnTeleport=True)
+            cmd = {"action": "TeleportFull", "x": agent["position"]["x"], "y": agent["position"]["y"],
+                       "z": agent["position"]["z"], "rotation": agent["rotation"]["y"], "horizon": horizon,
+                       "rotateOnTeleport": True}
         elif name in NAV_ACTIONS:
             cmd = dict(action=name, forceAction=True, **({"moveMagnitude": 0.25} if name == "MoveAhead" else {}))
         elif name == "PutObject":
             held = self._held()
             if held is None:
                 return False, "nothing in hand to put"
-            cmd = dict(action="PutObject", objectId=held, receptacleObjectId=target, forceAction=True,
-                       placeStationary=True)
+            cmd = {"action": "PutObject", "objectId": held, "receptacleObjectId": target, "forceAction": True,
+                       "placeStationary": True}
         elif name == "SliceObject":
             held = self._held()
             if held is None or "Knife" not in self._objects()[held]["objectType"]:
                 return False, "SliceObject needs a Knife or ButterKnife in hand"
-            cmd = dict(action=name, objectId=target)
+            cmd = {"action": name, "objectId": target}
         else:
-            cmd = dict(action=name, objectId=target)
+            cmd = {"action": name, "objectId": target}
         self._event = self._controller.step(cmd)
         meta = self._event.metadata
         if meta["lastActionSuccess"]:
