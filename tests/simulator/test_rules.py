@@ -140,3 +140,17 @@ def test_stop_terminates(sim):
     reset(sim)
     r = sim.step(act("Stop"))
     assert r.terminated and not r.truncated and r.action_success
+
+
+def test_a_bad_reset_keeps_the_running_episode(sim):
+    from robogpt_shared.contracts.simulator import CorruptTrajectory, UnknownScene, UnknownTrajectory
+
+    reset(sim, poses=[("Apple", (-2.10, 0.90, 1.09))])
+    sim.step(act("RotateLeft"))
+    before = sim.state()
+    for bad, exc in ((ResetRequest(traj_data={"scene": {}}), CorruptTrajectory),
+                     (ResetRequest(traj_data=make_traj(floor_plan="FloorPlan0")), UnknownScene),
+                     (ResetRequest(trajectory_id="valid_seen/none/none"), UnknownTrajectory)):
+        with pytest.raises(exc):
+            sim.reset(options=bad)
+    assert sim.state() == before and sim.step(act("RotateRight")).steps == 2
