@@ -174,9 +174,12 @@ class World:
 
 
 def new_object(obj_type: str, pos: Vec3, *, fixed: bool, facing: int | None = None, object_id: str | None = None) -> SimObject:
-    oid = object_id or make_object_id(obj_type, pos)
-    parsed = parse_object_id(oid)
-    return SimObject(oid, obj_type, pos, facing, fixed, parsed[1] if parsed else pos)
+    """`id_position`: where the id was computed from (the pose itself, or what a given id encodes), so
+    an id that AI2-THOR rounded differently still resolves within ID_TOLERANCE."""
+    if object_id is None:
+        return SimObject(make_object_id(obj_type, pos), obj_type, pos, facing, fixed, pos)
+    parsed = parse_object_id(object_id)
+    return SimObject(object_id, obj_type, pos, facing, fixed, parsed[1] if parsed else pos)
 
 
 def place_on(world: World, obj: SimObject, recep: SimObject) -> None:
