@@ -1,5 +1,6 @@
-"""The `learned` backend: class segmentation and depth predicted from RGB alone by the two small
-networks of robogpt_perception.learned (weights committed in learned/weights/).
+"""The `learned` backend: class segmentation and depth predicted from RGB (and the camera's pitch
+and height, from the pose) by the two small networks of robogpt_perception.learned (weights
+committed in learned/weights/).
 
 Each predicted class present in the frame becomes one instance (id = class index), so pixel
 counts per type and the map channels work as with `gt`; object ids are unknown (None).
@@ -46,7 +47,7 @@ class LearnedBackend:
 
         with self._lock, torch.inference_mode():  # one frame at a time: the nets use fixed threads
             labels, depth = predict(*self._nets, torch.from_numpy(np.ascontiguousarray(frame.rgb))[None],
-                                    frame.rgb.shape[:2])
+                                    frame.rgb.shape[:2], [frame.pose.horizon], [frame.pose.camera_height])
         ids = labels[0].numpy().astype(np.int32)
         present = np.nonzero(np.bincount(ids.ravel(), minlength=len(self._classes)))[0]
         return Observation(

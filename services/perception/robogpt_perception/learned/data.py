@@ -29,6 +29,8 @@ class FrameSet:
     rgb: np.ndarray  # (N, H, W, 3) uint8
     depth: np.ndarray  # (N, H, W) float32, metres
     labels: np.ndarray  # (N, H, W) uint8 class index (model.classes())
+    horizons: np.ndarray  # (N,) degrees
+    camera_heights: np.ndarray  # (N,) metres
     floor_plans: list[str]
 
     def __len__(self) -> int:
@@ -72,20 +74,23 @@ def render_views(world, n: int, rng: np.random.Generator, *, side: int | None = 
         if side is not None and side != rgb.shape[0]:
             step = rgb.shape[0] // side
             rgb, depth, labels = rgb[::step, ::step], depth[::step, ::step], labels[::step, ::step]
-        out.append((rgb, depth, labels))
+        out.append((rgb, depth, labels, world.agent.horizon, world.agent.camera_height))
     return out
 
 
 def build(*, held_out: bool, views_per_world: int, seed: int, side: int | None = INPUT_SIDE,
           max_worlds: int | None = None) -> FrameSet:
     rng = np.random.default_rng(seed)
-    rgbs, depths, labels, plans = [], [], [], []
+    rgbs, depths, labels, horizons, heights, plans = [], [], [], [], [], []
     for k, world in enumerate(worlds(held_out=held_out)):
         if max_worlds is not None and k >= max_worlds:
             break
-        for rgb, depth, lab in render_views(world, views_per_world, rng, side=side):
+        for rgb, depth, lab, horizon, height in render_views(world, views_per_world, rng, side=side):
             rgbs.append(rgb)
             depths.append(depth)
             labels.append(lab)
+            horizons.append(horizon)
+            heights.append(height)
             plans.append(world.floor_plan.name)
-    return FrameSet(np.stack(rgbs), np.stack(depths).astype(np.float32), np.stack(labels), plans)
+    return FrameSet(np.stack(rgbs), np.stack(depths).astype(np.float32), np.stack(labels),
+                    np.array(horizons, dtype=np.float32), np.array(heights, dtype=np.float32), plans)

@@ -30,7 +30,7 @@ def evaluate(weights_dir: Path | None = None, *, views_per_world: int = 2, seed:
     for k in range(0, len(data), 8):
         rgb = torch.from_numpy(data.rgb[k:k + 8])
         t = time.perf_counter()
-        labels, d = predict(seg, depth, rgb, data.rgb.shape[1:3])
+        labels, d = predict(seg, depth, rgb, data.rgb.shape[1:3], data.horizons[k:k + 8], data.camera_heights[k:k + 8])
         seconds += time.perf_counter() - t
         gt = data.labels[k:k + 8].astype(np.int64)
         confusion += np.bincount(gt.ravel() * n_cls + labels.numpy().ravel(), minlength=n_cls * n_cls).reshape(n_cls, n_cls)

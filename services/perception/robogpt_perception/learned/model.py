@@ -1,16 +1,25 @@
 """Two small fully convolutional U-Nets on 150 x 150 RGB (half the frame side): one gives class
 logits (background + every ontology type), the other log-depth. Outputs are at 75 x 75 and are
 upsampled to the frame. Weights live in `weights/` as safetensors (float16), beside a JSON card.
+
+The depth network also sees the camera's ray geometry, which the robot knows from its pose: per
+pixel, the vertical component of the ray and the log of the planar depth at which the ray would
+meet the floor (`ray_prior`, from robogpt_shared.geometry). It predicts log-depth as a residual
+over that floor prior, so it only has to learn where and by how much the scene is not floor.
 """
 
 from __future__ import annotations
 
 import json
+import math
+from collections.abc import Sequence
 from functools import cache
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import torch
+from robogpt_shared.geometry import Camera, Pose, pixel_rays
 from robogpt_shared.ontology.model import load_ontology
 from torch import nn
 from torch.nn import functional as F
@@ -35,10 +44,10 @@ def _block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
 
 
 class TinyUNet(nn.Module):
-    def __init__(self, out_channels: int, widths: tuple[int, ...] = WIDTHS) -> None:
+    def __init__(self, out_channels: int, widths: tuple[int, ...] = WIDTHS, in_channels: int = 3) -> None:
         super().__init__()
         w0, w1, w2, w3 = widths
-        self.stem = _block(3, w0)  # 150
+        self.stem = _block(in_channels, w0)  # 150
         self.down1 = _block(w0, w1, 2)  # 75
         self.down2 = _block(w1, w2, 2)  # 38
         self.down3 = _block(w2, w3, 2)  # 19
@@ -62,6 +71,39 @@ def normalise(rgb: torch.Tensor) -> torch.Tensor:
     return rgb.permute(0, 3, 1, 2).float().div(127.5).sub(1.0)
 
 
+PRIOR_CHANNELS = 2
+
+
+@cache
+def _ray_prior(horizon: float, camera_height: float, side: int) -> np.ndarray:
+    _, dirs = pixel_rays(Pose(x=0.0, z=0.0, horizon=horizon, camera_height=camera_height), Camera(side, side))
+    vertical = dirs[..., 1] / np.linalg.norm(dirs, axis=-1)
+    with np.errstate(divide="ignore"):
+        floor = np.where(dirs[..., 1] < 0, camera_height / -dirs[..., 1], MAX_DEPTH)
+    prior = np.stack([vertical, np.log(np.clip(floor, MIN_DEPTH, MAX_DEPTH))]).astype(np.float32)
+    prior.setflags(write=False)
+    return prior
+
+
+def ray_prior(horizons: Sequence[float], camera_heights: Sequence[float], side: int = INPUT_SIDE) -> torch.Tensor:
+    """(N, 2, side, side): per pixel, the ray's vertical component and log floor depth (metres)."""
+    return torch.from_numpy(np.stack([_ray_prior(round(float(h), 3), round(float(c), 4), side)
+                                      for h, c in zip(horizons, camera_heights, strict=True)]))
+
+
+def depth_input(x: torch.Tensor, prior: torch.Tensor) -> torch.Tensor:
+    """The depth network's input: normalised RGB, the vertical ray component, the scaled floor prior."""
+    return torch.cat([x, prior[:, :1], prior[:, 1:] / math.log(MAX_DEPTH)], 1)
+
+
+def log_depth_of(net_out: torch.Tensor, prior: torch.Tensor) -> torch.Tensor:
+    """(N, 1, h, w) net output -> (N, h, w) log-depth: the residual over the (resized) floor prior."""
+    base = prior[:, 1:]
+    if base.shape[-2:] != net_out.shape[-2:]:
+        base = F.interpolate(base, size=net_out.shape[-2:], mode="area")
+    return (base + net_out)[:, 0]
+
+
 def default_weights_dir() -> Path:
     return Path(str(resources.files("robogpt_perception.learned").joinpath("weights")))
 
@@ -75,7 +117,8 @@ def save(seg: TinyUNet, depth: TinyUNet, out_dir: Path, card: dict) -> None:
                  if v.dtype.is_floating_point}
         save_file(state, str(out_dir / f"{name}.safetensors"))
     (out_dir / "card.json").write_text(json.dumps({**card, "classes": list(classes()), "widths": list(WIDTHS),
-                                                   "input_side": INPUT_SIDE}, indent=2) + "\n")
+                                                   "input_side": INPUT_SIDE, "depth_prior": "floor"},
+                                                  indent=2) + "\n")
 
 
 def load(weights_dir: Path | None = None) -> tuple[TinyUNet, TinyUNet, dict]:
@@ -85,9 +128,11 @@ def load(weights_dir: Path | None = None) -> tuple[TinyUNet, TinyUNet, dict]:
     card = json.loads((weights_dir / "card.json").read_text())
     if tuple(card["classes"]) != classes():
         raise ValueError("the weights were trained for another class list (the ontology changed): retrain")
+    if card.get("depth_prior") != "floor":
+        raise ValueError("the weights predate the depth network's floor prior: retrain")
     nets = []
-    for name, out in (("segmentation", len(classes())), ("depth", 1)):
-        net = TinyUNet(out, tuple(card["widths"]))
+    for name, out, cin in (("segmentation", len(classes()), 3), ("depth", 1, 3 + PRIOR_CHANNELS)):
+        net = TinyUNet(out, tuple(card["widths"]), cin)
         state = {k: v.float() for k, v in load_file(str(weights_dir / f"{name}.safetensors")).items()}
         missing, unexpected = net.load_state_dict(state, strict=False)
         if unexpected or any(not k.endswith("num_batches_tracked") for k in missing):
@@ -97,13 +142,17 @@ def load(weights_dir: Path | None = None) -> tuple[TinyUNet, TinyUNet, dict]:
 
 
 @torch.no_grad()
-def predict(seg: TinyUNet, depth: TinyUNet, rgb: torch.Tensor, out_hw: tuple[int, int]) -> tuple[torch.Tensor, torch.Tensor]:
-    """Class index (N, H, W) and depth in metres (N, H, W) at `out_hw` for uint8 RGB (N, h, w, 3)."""
+def predict(seg: TinyUNet, depth: TinyUNet, rgb: torch.Tensor, out_hw: tuple[int, int],
+            horizons: Sequence[float], camera_heights: Sequence[float]) -> tuple[torch.Tensor, torch.Tensor]:
+    """Class index (N, H, W) and depth in metres (N, H, W) at `out_hw` for uint8 RGB (N, h, w, 3)
+    seen with these camera horizons (degrees) and eye heights (metres)."""
     x = normalise(rgb)
     if x.shape[-2:] != (INPUT_SIDE, INPUT_SIDE):
         x = F.interpolate(x, size=(INPUT_SIDE, INPUT_SIDE), mode="area")
+    prior = ray_prior(horizons, camera_heights)
     # classes: bilinear logits at the input side, argmax, then nearest to the frame (cheap: 119 channels)
     logits = F.interpolate(seg(x), size=(INPUT_SIDE, INPUT_SIDE), mode="bilinear", align_corners=False)
     labels = F.interpolate(logits.argmax(1, keepdim=True).float(), size=out_hw, mode="nearest")[:, 0].long()
-    log_depth = F.interpolate(depth(x), size=out_hw, mode="bilinear", align_corners=False)[:, 0]
+    log_depth = log_depth_of(depth(depth_input(x, prior)), prior)[:, None]
+    log_depth = F.interpolate(log_depth, size=out_hw, mode="bilinear", align_corners=False)[:, 0]
     return labels, log_depth.exp().clamp(MIN_DEPTH, MAX_DEPTH)

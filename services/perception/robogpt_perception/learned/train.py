@@ -3,7 +3,7 @@
 Random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam; the learning rate
 warms up over the first 5% and then follows a cosine to zero over the run's progress, progress
 being the larger of steps done / steps planned and time spent / `minutes`, so a run cut short by
-its time budget still ends annealed. Cross-entropy on classes, L1 on log-depth. CPU, one thread
+its time budget still ends annealed. Class-balanced cross-entropy on classes, L1 on log-depth (the depth net sees the frame's floor prior, model.py). CPU, one thread
 by default. The result is written as safetensors + card.json (see model.py).
 """
 
@@ -17,7 +17,17 @@ from pathlib import Path
 
 import numpy as np
 
-from robogpt_perception.learned.model import MIN_DEPTH, TinyUNet, classes, normalise, save
+from robogpt_perception.learned.model import (
+    MIN_DEPTH,
+    PRIOR_CHANNELS,
+    TinyUNet,
+    classes,
+    depth_input,
+    log_depth_of,
+    normalise,
+    ray_prior,
+    save,
+)
 
 
 @dataclass(frozen=True)
@@ -31,6 +41,18 @@ class TrainConfig:
     seed: int = 0
     threads: int = 1
     max_worlds: int | None = None
+
+
+def balanced_weights(labels: np.ndarray, n_classes: int, cap: float = 10.0):  # noqa: ANN201 - a torch tensor
+    """Cross-entropy class weights sqrt(median frequency / frequency), in [1/cap, cap]: small
+    objects (a few pixels each) are not drowned by the room and the furniture."""
+    import torch
+
+    freq = np.bincount(labels.ravel(), minlength=n_classes).astype(np.float64)
+    present = freq > 0
+    weights = np.ones(n_classes)
+    weights[present] = np.clip(np.sqrt(np.median(freq[present]) / freq[present]), 1 / cap, cap)
+    return torch.tensor(weights, dtype=torch.float32)
 
 
 def learning_rate(peak: float, progress: float, warmup: float = 0.05) -> float:
@@ -54,7 +76,9 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
     rgb = torch.from_numpy(data.rgb)
     log_depth = torch.from_numpy(np.log(np.maximum(data.depth, MIN_DEPTH)))
     labels = torch.from_numpy(data.labels.astype(np.int64))
-    seg, depth = TinyUNet(len(classes())), TinyUNet(1)
+    class_weight = balanced_weights(data.labels, len(classes()))
+    prior_all = ray_prior(data.horizons, data.camera_heights, data.rgb.shape[1])
+    seg, depth = TinyUNet(len(classes())), TinyUNet(1, in_channels=3 + PRIOR_CHANNELS)
     params = list(seg.parameters()) + list(depth.parameters())
     opt = torch.optim.Adam(params, lr=cfg.lr)
     steps_per_epoch = math.ceil(len(data) / cfg.batch)
@@ -74,12 +98,13 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
             r0, c0 = (int(v) * 2 for v in rng.integers(0, (side - cfg.crop) // 2 + 1, 2))  # even: outputs align
             sl = (idx, slice(r0, r0 + cfg.crop), slice(c0, c0 + cfg.crop))
             x = normalise(rgb[sl])
+            prior = prior_all[idx][..., sl[1], sl[2]]
             y = labels[sl][:, ::2, ::2]
             z = log_depth[sl][:, ::2, ::2]
             if rng.random() < 0.5:
-                x, y, z = x.flip(-1), y.flip(-1), z.flip(-1)
-            seg_loss = F.cross_entropy(seg(x), y)
-            depth_loss = (depth(x)[:, 0] - z).abs().mean()
+                x, prior, y, z = x.flip(-1), prior.flip(-1), y.flip(-1), z.flip(-1)
+            seg_loss = F.cross_entropy(seg(x), y, weight=class_weight)
+            depth_loss = (log_depth_of(depth(depth_input(x, prior)), prior) - z).abs().mean()
             progress = max(step / total, (time.perf_counter() - train_start) / budget)
             for group in opt.param_groups:
                 group["lr"] = learning_rate(cfg.lr, progress)
