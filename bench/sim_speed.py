@@ -44,20 +44,23 @@ def in_process(trajs: list[tuple[str, dict]], render: bool) -> tuple[int, float]
     return steps, elapsed
 
 
-def frame_times(trajs: list[tuple[str, dict]]) -> tuple[float, float]:
-    """Mean ms per render_frames call (arrays only) over every pose the experts pass through."""
+def frame_times(trajs: list[tuple[str, dict]]) -> tuple[float, float, int]:
+    """Mean wall and CPU ms per render_frames call (arrays only) over every pose the experts pass
+    through. CPU time (process_time) is what one core spends; wall time also counts waiting for a
+    core on a shared machine."""
     sim = BuiltinSimulator(render=False)
-    total, n = 0.0, 0
+    total, cpu, n = 0.0, 0.0, 0
     for _, traj in trajs:
         sim.reset(options=ResetRequest(traj_data=traj, render=False))
         for a in traj["plan"]["low_actions"]:
             if sim.step(to_action(a["api_action"])).truncated:
                 break
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             render_frames(sim.episode.world)
             total += time.perf_counter() - t0
+            cpu += time.process_time() - c0
             n += 1
-    return total / n * 1000, n
+    return total / n * 1000, cpu / n * 1000, n
 
 
 def free_port() -> int:
@@ -109,14 +112,16 @@ def main() -> None:
     parser.add_argument("--trajectories", type=int, default=40)
     args = parser.parse_args()
     trajs = list(load_split("valid_seen").items())[: args.trajectories]
-    print(f"workload: expert actions of {len(trajs)} valid_seen trajectories; 1 numpy thread")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"workload: expert actions of {len(trajs)} valid_seen trajectories; 1 numpy thread; "
+          f"{os.cpu_count()} cores, load average {load:.1f}")
     s, t = in_process(trajs, render=False)
     print(f"in process, symbolic : {s / t:8.1f} steps/s  ({s} steps, {t:.2f} s)  aim >= 200 -> x{s / t / 200:.1f}")
     s, t = in_process(trajs[:10], render=True)
     print(f"in process, rendered : {s / t:8.1f} steps/s  (RGB PNG + depth + 16-bit seg PNG, base64, in the Observation)")
-    ms, n = frame_times(trajs[:10])
-    print(f"render 300x300 frame : {ms:8.2f} ms/frame (RGB + depth + segmentation arrays, {n} frames)  aim <= 15 ms "
-          f"-> x{15 / ms:.1f}")
+    ms, cpu_ms, n = frame_times(trajs[:10])
+    print(f"render 300x300 frame : {ms:8.2f} ms wall, {cpu_ms:.2f} ms CPU per frame (RGB + depth + segmentation "
+          f"arrays, {n} frames)  aim <= 15 ms -> x{15 / cpu_ms:.1f} (CPU), x{15 / ms:.1f} (wall)")
     s, t = over_http(trajs[:10], render=False)
     print(f"HTTP (uvicorn), symbolic: {s / t:6.1f} steps/s")
     s, t = over_http(trajs[:5], render=True)

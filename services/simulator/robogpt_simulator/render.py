@@ -43,9 +43,9 @@ def _enter_exit(origin, inv, lo, hi, rows: slice, cols: slice):
     t_in = t_out = None
     for axis in range(3):
         i = inv[axis][rows, cols]
-        with np.errstate(invalid="ignore"):
-            a = (lo[axis] - origin[axis]) * i
-            b = (hi[axis] - origin[axis]) * i
+        with np.errstate(invalid="ignore"):  # python floats keep the float32 arrays float32
+            a = float(lo[axis] - origin[axis]) * i
+            b = float(hi[axis] - origin[axis]) * i
         near, far = np.minimum(a, b), np.maximum(a, b)
         t_in = near if t_in is None else np.maximum(t_in, near)
         t_out = far if t_out is None else np.minimum(t_out, far)
@@ -102,7 +102,7 @@ def render_frames(world: World, camera: Camera = DEFAULT_CAMERA):
     room_hi = (x1 + ROOM_MARGIN, ROOM_HEIGHT, z1 + ROOM_MARGIN)
     # the eye is inside the room: each ray leaves it through the nearest of its three facing planes
     pos = _inverse_dirs(pose.rotation, pose.horizon, camera.width, camera.height, camera.hfov_deg)[4]
-    tx, ty, tz = (inv[a] * (room_lo[a] - origin[a] + pos[a] * (room_hi[a] - room_lo[a])) for a in range(3))
+    tx, ty, tz = (inv[a] * (float(room_lo[a] - origin[a]) + pos[a] * float(room_hi[a] - room_lo[a])) for a in range(3))
     depth = np.minimum(np.minimum(tx, ty), tz)
     code = np.full((h, w), 3, dtype=np.uint8)  # 0 x-wall, 1 floor, 2 ceiling, 3 z-wall
     code[depth == tx] = 0
@@ -134,8 +134,8 @@ def render_frames(world: World, camera: Camera = DEFAULT_CAMERA):
         t_hit = t_in[mask]
         region[mask] = t_hit
         seg[r0:r1, c0:c1][mask] = n
-        y_hit = origin[1] + t_hit / inv[1][r0:r1, c0:c1][mask]
+        y_hit = float(origin[1]) + t_hit / inv[1][r0:r1, c0:c1][mask]
         colour = type_colour(obj.object_type)
-        shaded = np.where((np.abs(y_hit - hi[1]) < 1e-3)[:, None], colour, colour * 0.75)
+        shaded = np.where((np.abs(y_hit - float(hi[1])) < 2e-3)[:, None], colour, colour * 0.75)
         rgb[r0:r1, c0:c1][mask] = shaded.astype(np.uint8)
     return rgb, depth.astype(np.float32), seg, ids
