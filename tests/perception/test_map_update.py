@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from robogpt_perception.semantic_map import MapParams, Observation, SemanticMap
 from robogpt_perception.synthetic import Box, render
 from robogpt_shared import geometry as g
@@ -133,10 +135,6 @@ def test_points_off_the_map_are_dropped_and_blobs_are_reported():
     assert cells > 0 and x == pytest.approx(-0.55, abs=0.1) and z == pytest.approx(1.75, abs=0.15)
     assert big.channel("Apple")[cell]
     assert big.blobs("Fridge") == []
-
-
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 
 @settings(max_examples=25, deadline=None)

@@ -27,7 +27,7 @@ async def test_simulator_frames_map_the_objects_it_reports_visible(redis_url):
                                 build_backend("gt"))
     sim = InProcessSimulatorClient()
     try:
-        trajectory = sorted(load_split("valid_seen"))[0]
+        trajectory = min(load_split("valid_seen"))
         reset = await sim.reset(ResetRequest(trajectory_id=trajectory))
         scene = reset.scene
         await service.create_map("sim", CreateMapRequest(scene=scene, targets=[reset.goal.object_type]))
