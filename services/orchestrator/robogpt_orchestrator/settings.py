@@ -1,6 +1,12 @@
+from pathlib import Path
+
+from pydantic import Field
 from pydantic_settings import SettingsConfigDict
 
 from robogpt_shared.kit.settings import ServiceSettings
+
+
+REPO_DATA = Path(__file__).resolve().parents[3] / "data"
 
 
 class OrchestratorSettings(ServiceSettings):
@@ -16,3 +22,8 @@ class OrchestratorSettings(ServiceSettings):
     episode_ttl_s: int = 7 * 24 * 3600
     idempotency_ttl_s: int = 24 * 3600
     check_downstream: bool = True
+    data_dirs: list[Path] = Field(default_factory=lambda: [REPO_DATA],
+                                  description="folders task files may be read from (JSON list in the environment)")
+    api_token: str | None = Field(None, description="when set, every route but the health checks needs it")
+    downstream_timeout_s: float = 30.0
+    downstream_retries: int = 2

@@ -1,0 +1,66 @@
+"""`robogpt eval episodes`: SR, PLWSR, GC, PLWGC and HLP ACC per ablation (the paper's Table I)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+app = typer.Typer(help="Evaluate the whole agent on ALFRED episodes.", no_args_is_help=True)
+console = Console(stderr=True)
+
+
+@app.callback()
+def _group() -> None:
+    """Evaluation commands."""
+
+
+@app.command("episodes")
+def episodes(
+    paths: Annotated[list[str] | None, typer.Argument(help="traj_data.json files, folders, .tar.zst, .jsonl.zst "
+                                                            "or .jsonl episode sets")] = None,
+    split: Annotated[str | None, typer.Option(help="a shipped split, e.g. valid_seen")] = None,
+    workers: Annotated[int, typer.Option(min=1, max=16, help="worker processes")] = 1,
+    ablation: Annotated[str, typer.Option(help="comma-separated: full,no-roboplanner,no-replan,gt-perception,"
+                                               "learned-perception")] = "full",
+    limit: Annotated[int | None, typer.Option(min=1, help="first K items only")] = None,
+    out: Annotated[Path, typer.Option(help="results folder (results.jsonl, table.md, table.json, table.png); "
+                                           "a rerun resumes")] = Path("eval-out"),
+    as_json: Annotated[bool, typer.Option("--json", help="print the JSON summary only")] = False,
+) -> None:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from robogpt_orchestrator.evaluation import ABLATIONS, chart_png, load_items, markdown, run_all, table
+    from robogpt_shared.redis_server import EmbeddedRedis
+
+    ablations = [a.strip() for a in ablation.split(",") if a.strip()]
+    unknown = [a for a in ablations if a not in ABLATIONS]
+    if unknown:
+        raise typer.BadParameter(f"unknown ablation(s) {unknown}; known: {list(ABLATIONS)}")
+    if not paths and not split:
+        raise typer.BadParameter("give PATH... or --split")
+    items = list(load_items(paths or [], split))
+    if limit:
+        items = items[:limit]
+    redis = EmbeddedRedis(data_dir=out / "redis", appendonly=False).start()
+    try:
+        with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                      TimeElapsedColumn(), console=console) as bar:
+            task = bar.add_task(f"{len(items)} episodes x {len(ablations)} ablations", total=None)
+            run_all(items, ablations, out, workers=workers, redis_url=redis.url,
+                    progress=lambda n, total: bar.update(task, completed=n, total=total))
+    finally:
+        redis.stop()
+    summary = table(out / "results.jsonl", ablations, {i.key for i in items})
+    (out / "table.json").write_text(json.dumps(summary, indent=1) + "\n")
+    (out / "table.md").write_text(markdown(summary) + "\n")
+    chart_png(summary, out / "table.png")
+    if as_json:
+        print(json.dumps({a: {k: m[k] for k in ("sr", "gc", "plwsr", "plwgc", "hlp_acc", "n")}
+                          for a, m in summary.items()}))
+    else:
+        Console().print(markdown(summary))
+        console.print(f"wrote {out}/table.md, table.json, table.png")

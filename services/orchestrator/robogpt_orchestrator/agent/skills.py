@@ -1,0 +1,228 @@
+"""RoboSkill on the semantic map: Navigate (to a known instance, else search) and the interactions.
+
+Navigate X: the nearest sighted instance of X (not one the agent already placed) is reached by
+planning on the map's obstacle channel to a state that sees its map cells, then the camera is
+tilted at it; it counts as reached when the simulator reports an X visible. Unknown X: search the
+receptacles where X usually lies (priors learned from ALFRED train), opening closed containers,
+then explore frontiers (free lattice points next to unexplored map), spinning at each.
+
+Interactions act on the visible instance by id: the one Navigate reached when its type matches,
+else the nearest. `Put X` puts the held object into the receptacle Navigate reached, or the nearest
+visible receptacle that accepts it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from robogpt_shared.contracts.plan import Action as PlanAction
+from robogpt_shared.contracts.plan import PlanStep
+from robogpt_shared.contracts.simulator import ObjectState
+from robogpt_shared.ontology import load_ontology
+
+from robogpt_orchestrator.agent.body import Body, Sighting
+from robogpt_orchestrator.agent.navigation import horizon_for, lattice_of
+from robogpt_orchestrator.agent.priors import receptacle_order
+
+REPLAN_EVERY = 6  # moves between refreshes of the map while walking
+SIMULATOR_ACTION = {
+    PlanAction.OPEN: "OpenObject", PlanAction.CLOSE: "CloseObject", PlanAction.TOGGLE_ON: "ToggleObjectOn",
+    PlanAction.TOGGLE_OFF: "ToggleObjectOff", PlanAction.SLICE: "SliceObject",
+}
+
+
+@dataclass
+class SearchBudget:
+    receptacle_visits: int = 8
+    frontier_visits: int = 5
+
+
+@dataclass
+class Skills:
+    body: Body
+    budget: SearchBudget = field(default_factory=SearchBudget)
+    focus: str | None = None  # object id Navigate reached
+    placed: set[str] = field(default_factory=set)
+    last_put: str | None = None
+    visited: set[tuple[int, int]] = field(default_factory=set)
+
+    # ---- navigation -----------------------------------------------------------------------------
+    async def go_to(self, sighting: Sighting) -> bool:
+        """Walk to a state that sees the sighting's cells, tilt at it; True if its type is then visible."""
+        b = self.body
+        for _ in range(4):
+            view = await b.map_view()
+            points = b.target_points(view, sighting)
+            path = None
+            for reach, slack in ((0.9, 0.0), (None, 0.0), (None, 0.25)):  # close first: what's next is near
+                path = b.nav.plan(b.observation.pose, b.nav.sees(points, reach=reach, slack=slack))
+                if path is not None:
+                    break
+            if path is None:
+                return False
+            bumped = False
+            for n, a in enumerate(path):
+                if not await b.act(a):
+                    bumped = True
+                    break
+                if a == "MoveAhead" and n >= REPLAN_EVERY and n % REPLAN_EVERY == 0 and len(path) - n > 2:
+                    bumped = True  # refresh the map and re-plan from here
+                    break
+            if not bumped:
+                break
+        else:
+            return False
+        self.visited.add(lattice_of(b.observation.pose))
+        want = horizon_for(b.observation.pose, sighting.xyz)
+        await b.look_to(want)
+        for h in (want, want + 15, want - 15, want + 30, want - 30):
+            if -30 <= h <= 60:
+                await b.look_to(h)
+                if b.visible(sighting.object_type):
+                    return True
+        return False
+
+    async def navigate(self, object_type: str) -> bool:
+        b = self.body
+        exclude = self.placed if load_ontology().objects.get(object_type, None) and \
+            load_ontology().objects[object_type].pickupable else set()
+        tried: set[int] = set()
+        for _ in range(3):
+            cands = [s for s in b.known(object_type, exclude) if id(s) not in tried]
+            if not cands:
+                break
+            s = cands[0]
+            tried.add(id(s))
+            if await self.go_to(s):
+                self._focus(object_type, s)
+                return True
+            if not b.visible(object_type):
+                b.forget(s)
+        return False
+
+    def _focus(self, object_type: str, s: Sighting) -> None:
+        vis = [o for o in self.body.visible(object_type) if o.object_id not in self.placed] or self.body.visible(object_type)
+        ids = [o.object_id for o in vis]
+        self.focus = s.object_id if s.object_id in ids else (ids[0] if ids else None)
+
+    async def find(self, object_type: str) -> bool:
+        """Navigate to an instance, searching for one first when none has been seen."""
+        if await self.navigate(object_type):
+            return True
+        return await self.search(object_type) and await self.navigate(object_type)
+
+    async def search(self, object_type: str) -> bool:
+        b = self.body
+        exclude = set(self.placed)
+        seen_ids: set[str] = set()
+        visits = 0
+        for recep in receptacle_order(object_type):
+            for s in b.known(recep):
+                if visits >= self.budget.receptacle_visits:
+                    break
+                if s.object_id in seen_ids:
+                    continue
+                seen_ids.add(s.object_id or str(id(s)))
+                visits += 1
+                if await self.go_to(s):
+                    await self._peek(recep, object_type)
+                if b.known(object_type, exclude):
+                    return True
+        if await self._look_around(object_type, exclude):
+            return True
+        for _ in range(self.budget.frontier_visits):
+            view = await b.map_view()
+            goal = b.nav.frontier_goal(view, b.observation.pose, self.visited)
+            path = b.nav.plan(b.observation.pose, goal) if goal else None
+            if not path:
+                break
+            for a in path:
+                if not await b.act(a):
+                    break
+            self.visited.add(lattice_of(b.observation.pose))
+            if await self._look_around(object_type, exclude):
+                return True
+        return bool(b.known(object_type, exclude))
+
+    async def _look_around(self, object_type: str, exclude: set[str]) -> bool:
+        """Spin once at eye level and once looking down, stopping when the object is sighted."""
+        b = self.body
+        for horizon in (0, 45):
+            await b.look_to(horizon)
+            for _ in range(4):
+                await b.act("RotateRight")
+                if b.known(object_type, exclude):
+                    return True
+        return False
+
+    async def _peek(self, recep: str, object_type: str) -> bool:
+        """Open a closed container in view to look inside; close it again if the object is not there."""
+        b = self.body
+        for o in b.visible(recep):
+            if o.openable and not o.is_open:
+                if await b.act("OpenObject", object_id=o.object_id):
+                    if b.known(object_type, self.placed):
+                        return True
+                    await b.act("CloseObject", object_id=o.object_id)
+                break
+        return bool(b.known(object_type, self.placed))
+
+    # ---- interactions ---------------------------------------------------------------------------
+    def _pick(self, object_type: str) -> ObjectState | None:
+        """The instance to act on: the one Navigate reached, else the one last put down (heat, cool and
+        clean put it somewhere and take it back), else the nearest not already placed."""
+        vis = self.body.visible(object_type)
+        for wanted in (self.focus, self.last_put):
+            for o in vis:
+                if o.object_id == wanted:
+                    return o
+        fresh = [o for o in vis if o.object_id not in self.placed]
+        return (fresh or vis or [None])[0]
+
+    def _receptacle(self) -> ObjectState | None:
+        b = self.body
+        held = b.observation.held_object
+        held_type = held.split("|")[0] if held else None
+        onto = load_ontology()
+        for o in b.observation.visible_objects:
+            if o.object_id == self.focus and o.receptacle:
+                return o
+        recs = [o for o in b.observation.visible_objects if o.receptacle and o.visible and o.object_id != held]
+        fitting = [o for o in recs if held_type and onto.accepts(o.object_type, held_type)]
+        return min(fitting or recs, key=lambda o: o.distance, default=None)
+
+    async def interact(self, step: PlanStep) -> bool:
+        b = self.body
+        for attempt in range(2):
+            if step.action is PlanAction.PUT:
+                target = self._receptacle()
+            else:
+                target = self._pick(step.object)
+            if target is None:
+                if attempt == 0 and step.action is not PlanAction.PUT and await self.find(step.object):
+                    continue
+                return False
+            if step.action is PlanAction.PICKUP:
+                if b.observation.held_object == target.object_id:
+                    return True
+                ok = await b.act("PickupObject", object_id=target.object_id)
+            elif step.action is PlanAction.PUT:
+                held = b.observation.held_object
+                if held is None:
+                    return False
+                ok = await b.act("PutObject", receptacle=target.object_id)
+                if ok:
+                    self.placed.add(held)
+                    self.last_put = held
+            else:
+                if self._already(step.action, target):
+                    return True
+                ok = await b.act(SIMULATOR_ACTION[step.action], object_id=target.object_id)
+            if ok:
+                return True
+        return False
+
+    @staticmethod
+    def _already(action: PlanAction, o: ObjectState) -> bool:
+        return {PlanAction.OPEN: o.is_open, PlanAction.CLOSE: not o.is_open,
+                PlanAction.TOGGLE_ON: o.is_toggled, PlanAction.TOGGLE_OFF: not o.is_toggled}.get(action, False)

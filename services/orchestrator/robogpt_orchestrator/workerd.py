@@ -1,0 +1,47 @@
+"""The worker process: a Worker on the episode queue running the agent over HTTP clients."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+
+import redis.asyncio as aioredis
+
+from robogpt_shared.store import EpisodeStore
+from robogpt_orchestrator.agent.downstream import Downstream, http_downstream
+from robogpt_orchestrator.runner import AgentRunner
+from robogpt_orchestrator.settings import OrchestratorSettings
+from robogpt_orchestrator.worker import Worker, WorkerConfig
+
+log = logging.getLogger("robogpt.worker")
+
+
+def build_runner(settings: OrchestratorSettings) -> tuple[AgentRunner, Downstream]:
+    downstream = http_downstream(simulator_url=settings.simulator_url, perception_url=settings.perception_url,
+                                 planner_url=settings.planner_url, replan_url=settings.replan_url,
+                                 timeout=settings.downstream_timeout_s, retries=settings.downstream_retries)
+
+    async def downstream_for(perception_backend: str) -> Downstream:
+        return downstream  # the perception service's backend is its own setting (PERCEPTION_BACKEND)
+
+    return AgentRunner(downstream_for, data_dirs=list(settings.data_dirs)), downstream
+
+
+async def run_worker(stop: asyncio.Event, *, consumer: str = "", claim_idle_ms: int = 30_000,
+                     heartbeat_s: float = 5.0, settings: OrchestratorSettings | None = None) -> None:
+    settings = settings or OrchestratorSettings()
+    redis = aioredis.Redis.from_url(settings.redis_url)
+    store = EpisodeStore(redis, prefix=settings.redis_prefix, ttl_s=settings.episode_ttl_s)
+    runner, downstream = build_runner(settings)
+    worker = Worker(store, runner, WorkerConfig(consumer=consumer, claim_idle_ms=claim_idle_ms,
+                                                heartbeat_s=heartbeat_s))
+    try:
+        while not stop.is_set():
+            try:
+                await worker.run_forever(stop)
+            except (ConnectionError, OSError, aioredis.ConnectionError) as exc:  # Redis restarted: wait, resume
+                log.warning("redis unavailable, retrying", extra={"fields": {"error": str(exc)[:200]}})
+                await asyncio.sleep(1.0)
+    finally:
+        await downstream.aclose()
+        await redis.aclose()

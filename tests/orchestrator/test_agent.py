@@ -1,0 +1,109 @@
+"""The agent end to end in process: a real ALFRED valid_seen episode through the Worker, bad tasks,
+the data-folder check, and a downstream service that is down."""
+
+from __future__ import annotations
+
+import uuid
+from pathlib import Path
+
+import pytest
+import redis.asyncio as aioredis
+
+pytest.importorskip("robogpt_simulator", reason="needs the built-in simulator")
+pytest.importorskip("robogpt_planner", reason="needs the planner")
+
+from robogpt_shared.contracts.episode import EpisodeStatus  # noqa: E402
+from robogpt_shared.contracts.orchestrator import AlfredTask, CreateEpisodeRequest, EpisodeOptions  # noqa: E402
+from robogpt_shared.store import EpisodeStore  # noqa: E402
+from robogpt_orchestrator.agent.downstream import InProcessFactory, http_downstream  # noqa: E402
+from robogpt_orchestrator.queue import ensure_group  # noqa: E402
+from robogpt_orchestrator.runner import AgentRunner  # noqa: E402
+from robogpt_orchestrator.service import EpisodeService  # noqa: E402
+from robogpt_orchestrator.tasks import TaskPathRefused, UnknownTask, check_path, resolve_task  # noqa: E402
+from robogpt_orchestrator.worker import Worker, WorkerConfig  # noqa: E402
+
+TRAJ = "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_011015_541062"
+
+
+@pytest.fixture(scope="module")
+def factory(redis_url):
+    return InProcessFactory(redis_url, key_prefix=f"t{uuid.uuid4().hex[:6]}:")
+
+
+@pytest.fixture
+async def env(redis_url):
+    prefix = f"a{uuid.uuid4().hex[:8]}"
+    redis = aioredis.Redis.from_url(redis_url)
+    store = EpisodeStore(redis, prefix=prefix)
+    await ensure_group(redis, prefix)
+    yield store, EpisodeService(store, redis, idempotency_ttl_s=60)
+    await redis.aclose()
+
+
+def _traj_id() -> str:
+    from robogpt_simulator.dataset import load_split
+
+    return next(t for t in sorted(load_split("valid_seen")) if t.startswith(TRAJ.rsplit("/", 1)[0]))
+
+
+async def test_a_real_valid_seen_episode_succeeds_through_the_worker(env, factory):
+    store, service = env
+    request = CreateEpisodeRequest(instruction="Put the soap bottle in the cabinet under the sink.",
+                                   task=AlfredTask(trajectory=_traj_id()),
+                                   options=EpisodeOptions(planner_backend="template"))
+    state, _ = await service.create(request, None)
+    worker = Worker(store, AgentRunner(factory.bundle), WorkerConfig(consumer="t", block_ms=50))
+    assert await worker.run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.SUCCEEDED, final.failure
+    assert [s.text for s in final.plan][:2] == ["Navigate SoapBottle", "Pickup SoapBottle"]
+    m = final.metrics
+    assert m.success and m.goal_conditions_met == m.goal_conditions_total and m.hlp_correct is True
+    assert 0 < m.steps <= 200 and m.expert_steps and final.steps_taken == m.steps
+    steps = await store.steps(state.episode_id)
+    assert len(steps) == m.steps and any(s.action == "PutObject" and s.success for s in steps)
+
+
+async def test_an_unknown_trajectory_fails_the_episode_clearly(env, factory):
+    store, service = env
+    state, _ = await service.create(CreateEpisodeRequest(instruction="do it",
+                                                         task=AlfredTask(trajectory="valid_seen/nope/none")), None)
+    await Worker(store, AgentRunner(factory.bundle), WorkerConfig(consumer="t", block_ms=50)).run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.FAILED and final.failure.code == "unknown_task"
+
+
+def test_task_files_outside_the_data_folders_are_refused_unread(tmp_path):
+    inside = tmp_path / "data"
+    inside.mkdir()
+    outside = tmp_path / "secret.json"
+    outside.write_text("{}")
+    with pytest.raises(TaskPathRefused):
+        check_path(str(outside), [inside])
+    with pytest.raises(TaskPathRefused):
+        check_path(str(inside / ".." / "secret.json"), [inside])
+    (inside / "link.json").symlink_to(outside)
+    with pytest.raises(TaskPathRefused):
+        resolve_task({"kind": "alfred", "file": str(inside / "link.json")}, [inside])
+    with pytest.raises(UnknownTask):
+        resolve_task({"kind": "alfred", "file": str(inside / "missing.json")}, [inside])
+    assert check_path(str(inside / "x.json"), [inside]) == (inside / "x.json").resolve()
+
+
+async def test_a_downstream_service_down_fails_the_episode_with_its_reason(env):
+    store, service = env
+    dead = "http://127.0.0.1:9"  # nothing listens on the discard port
+    downstream = http_downstream(simulator_url=dead, perception_url=dead, planner_url=dead, replan_url=dead,
+                                 timeout=1.0, retries=0)
+
+    async def downstream_for(_: str):
+        return downstream
+
+    state, _ = await service.create(CreateEpisodeRequest(instruction="put a mug away",
+                                                         task=AlfredTask(trajectory=_traj_id())), None)
+    await Worker(store, AgentRunner(downstream_for, data_dirs=[Path("/nonexistent")]),
+                 WorkerConfig(consumer="t", block_ms=50)).run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.FAILED
+    assert final.failure.code in {"upstream_unreachable", "unavailable", "upstream_error", "timeout"}, final.failure
+    await downstream.aclose()
