@@ -50,3 +50,14 @@ def test_match_json():
     assert r.exit_code == 0, r.output
     out = json.loads(r.output)
     assert out["subgoals"] == 872 and 0.5 <= out["exact"] <= 1.0 and out["embeddings"] is False
+
+
+def test_run_one_instruction():
+    r = runner.invoke(app, ["run", "Put a clean bar of soap in the tub.", "--backend", "template", "--json"])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output)
+    assert out["plan"][0] == {"action": "Navigate", "object": "SoapBar"} and out["subgoals"][0] == "find a soap bar"
+    r = runner.invoke(app, ["run", "Put a heated egg on the counter.", "--backend", "template",
+                            "--prefix", "There is a stove and no microwave."])
+    assert r.exit_code == 0 and "ToggleOn StoveKnob" in r.output
+    assert runner.invoke(app, ["run", "   ", "--backend", "template"]).exit_code == 2

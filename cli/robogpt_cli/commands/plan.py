@@ -137,3 +137,50 @@ def match(
     console.print(f"exact steps {_pct(report['exact'])}   first action {_pct(report['first_action_acc'])}   "
                   f"first object {_pct(report['first_object_acc'])}   unmatched {report['unmatched']}   "
                   f"records all exact {_pct(report['records_all_exact'])}")
+
+
+@app.command("run")
+def run_(
+    instruction: Annotated[str, typer.Argument(help="what the robot should do")],
+    prefix: Annotated[str | None, typer.Option(help="environment context, e.g. 'There is no microwave.'")] = None,
+    step: Annotated[list[str] | None, typer.Option("--step", help="a step-by-step instruction (repeat)")] = None,
+    backend: Annotated[str | None, typer.Option(help="robo, template, hf, openai")] = None,
+    url: Annotated[str | None, typer.Option(help="ask a running planner (e.g. http://127.0.0.1:8001)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print the PlanResponse JSON")] = False,
+) -> None:
+    """Plan one instruction and print the subgoals and the canonical plan."""
+    from pydantic import ValidationError  # noqa: PLC0415
+
+    from robogpt_shared.contracts.planner import PlanRequest  # noqa: PLC0415
+    from robogpt_shared.kit.errors import ServiceError  # noqa: PLC0415
+
+    try:
+        request = PlanRequest(instruction=instruction, prefix=prefix, steps=step or None, backend=backend)
+    except ValidationError as exc:
+        raise typer.BadParameter("; ".join(e["msg"] for e in exc.errors()), param_hint="INSTRUCTION") from exc
+
+    async def ask():  # noqa: ANN202
+        if url:
+            from robogpt_shared.clients.planner import PlannerClient  # noqa: PLC0415
+
+            async with PlannerClient(url, timeout=120) as client:
+                return await client.plan(request)
+        from robogpt_planner.main import build_service  # noqa: PLC0415
+        from robogpt_planner.settings import PlannerSettings  # noqa: PLC0415
+
+        settings = PlannerSettings(backends=[backend], default_backend=backend) if backend else PlannerSettings()
+        service = build_service(settings)
+        await service.warmup()
+        return await service.plan(request)
+
+    try:
+        response = asyncio.run(ask())
+    except (ServiceError, ValueError) as exc:
+        console.print(f"[red]{getattr(exc, 'code', 'error')}[/red]: {getattr(exc, 'message', exc)}")
+        raise typer.Exit(1) from exc
+    if as_json:
+        typer.echo(response.model_dump_json())
+        return
+    console.print(f"backend={response.backend} model={response.model} ({response.latency_ms:.1f} ms)")
+    for i, (s, sub) in enumerate(zip(response.plan, response.subgoals + [""] * len(response.plan)), 1):
+        console.print(f"{i:2d}. {s.text:<28} [dim]{sub}[/dim]")

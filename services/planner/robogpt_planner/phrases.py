@@ -13,6 +13,10 @@ from robogpt_shared.contracts.plan import Action, PlanStep
 from robogpt_shared.ontology import load_ontology
 
 
+_CONTAINERS = frozenset({"SinkBasin", "BathtubBasin", "GarbageCan", "Bowl", "Pot", "Pan", "Mug", "Cup",
+                         "LaundryHamper", "Sink", "Bathtub", "Cart", "Box"})
+
+
 def words(type_name: str) -> str:
     """"SinkBasin" → "sink basin", "AppleSliced" → "apple slice", "CD" → "cd"."""
     if type_name.endswith("Sliced"):
@@ -35,7 +39,11 @@ def subgoals(plan: Sequence[PlanStep]) -> list[str]:
                 out.append(f"pick up the {obj}")
             case Action.PUT:
                 receptacle = at is not None and at in objects and objects[at].receptacle
-                out.append(f"put the {obj} in the {words(at)}" if receptacle else f"put down the {obj}")
+                if not receptacle:
+                    out.append(f"put down the {obj}")
+                else:
+                    prep = "in" if at in _CONTAINERS or objects[at].openable else "on"
+                    out.append(f"put the {obj} {prep} the {words(at)}")
             case Action.OPEN:
                 out.append(f"open the {obj}")
             case Action.CLOSE:
