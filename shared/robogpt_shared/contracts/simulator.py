@@ -95,7 +95,7 @@ class ObjectState(Contract):
     parent_receptacle: str | None
     receptacle_object_ids: list[str]
     visible: bool
-    distance: float = Field(description="metres from the camera to the object's box")
+    distance: float = Field(description="horizontal metres from the agent to the object's box (AI2-THOR 2.1 reach)")
     pickupable: bool
     receptacle: bool
     openable: bool
