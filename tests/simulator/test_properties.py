@@ -78,3 +78,55 @@ def test_interactions_on_visible_objects_do_succeed():
         if r.truncated:
             break
     assert "PickupObject" in done and "PutObject" in done, done
+
+
+def _paths(obj, prefix=()):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield prefix + (k,)
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(obj, list) and obj:
+        yield prefix + (0,)
+        yield from _paths(obj[0], prefix + (0,))
+
+
+_SMALL = list(load_split("valid_seen").values())[3]
+_PATHS = list(_paths({k: v for k, v in _SMALL.items() if k != "turk_annotations"}))
+_JUNK = st.one_of(st.none(), st.integers(-5, 5), st.floats(allow_nan=True), st.text(max_size=5),
+                  st.lists(st.integers(), max_size=2), st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@given(path=st.sampled_from(_PATHS), junk=_JUNK, delete=st.booleans())
+def test_corrupted_traj_data_is_a_4xx_or_a_valid_episode(path, junk, delete):
+    import copy
+
+    from robogpt_shared.kit.errors import ServiceError
+
+    traj = copy.deepcopy(_SMALL)
+    node = traj
+    for key in path[:-1]:
+        node = node[key]
+    if delete and isinstance(node, dict):
+        del node[path[-1]]
+    else:
+        node[path[-1]] = junk
+    sim = BuiltinSimulator(render=False)
+    try:
+        sim.reset(options=ResetRequest(traj_data=traj, render=False))
+    except ServiceError as exc:
+        assert 400 <= exc.status < 500 and exc.code != "internal_error"
+        return
+    _invariants(sim)
+    sim.step(Action(action="RotateLeft"))
+
+
+def test_replay_reports_corrupt_actions_instead_of_crashing():
+    import copy
+
+    from robogpt_simulator.replay import replay
+
+    traj = copy.deepcopy(_SMALL)
+    traj["plan"]["low_actions"][0]["api_action"] = {"action": "PickupObject", "objectId": 5}
+    result = replay(traj)
+    assert not result.success and result.cause == "corrupt_action"

@@ -13,6 +13,7 @@ from collections import Counter
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from pydantic import ValidationError
 from robogpt_shared.contracts.simulator import Action, ResetRequest
 from robogpt_shared.kit.errors import ServiceError
 
@@ -56,7 +57,11 @@ def replay(traj: Any, name: str = "traj", sim: BuiltinSimulator | None = None) -
     first: tuple[str, str] | None = None
     for step in sim.episode.expert_actions:
         try:
-            result = sim.step(to_action(step["api_action"]))
+            action = to_action(step["api_action"])
+        except ValidationError as exc:
+            return ReplayResult(name, False, "corrupt_action", sim.steps, sim.failures, 0.0, str(exc)[:200])
+        try:
+            result = sim.step(action)
         except ServiceError as exc:
             cause = first or (f"{step['api_action'].get('action')}: {exc.code}", exc.message)
             return ReplayResult(name, False, cause[0], sim.steps, sim.failures,
