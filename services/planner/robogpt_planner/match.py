@@ -72,6 +72,7 @@ class Context:
     last: str | None = None
     last_item: str | None = None  # the last pickupable object named: what "it" usually is
     opened: set[str] = field(default_factory=set)  # opened explicitly by a subgoal, not yet closed
+    contents: dict[str, list[str]] = field(default_factory=dict)  # what was put where
 
 
 def _verb(clause: str) -> tuple[str, int] | None:
@@ -159,7 +160,11 @@ class Matcher:
             if target:
                 source = self._source(rest, found, ctx)
                 source = None if source == target else source  # picking up the box itself
-                steps = self._in_openable(source, ctx, [step("Pickup", target)])
+                if source is not None and not self._reachable(target, source, ctx):
+                    # "find a fridge", "grab the butter knife": no knife goes in a fridge, go to it
+                    steps = [step("Navigate", target), step("Pickup", target)]
+                else:
+                    steps = self._in_openable(source, ctx, [step("Pickup", target)])
         elif action == "Put":
             steps = self._put(rest, found, ctx, resolve)
         elif action in ("Open", "Close"):
@@ -178,6 +183,18 @@ class Matcher:
         for s in steps:
             _advance(ctx, s)
         return steps
+
+    def _reachable(self, target: str, place: str, ctx: Context) -> bool:
+        """Whether `target` can be picked up at `place`: put there earlier (also inside something put
+        there), the sliced form of the object there, or a type `place` accepts."""
+        info = self.ontology.objects[target]
+        inside, todo = set(), [place]
+        while todo:
+            for x in ctx.contents.get(todo.pop(), ()):
+                if x not in inside:
+                    inside.add(x)
+                    todo.append(x)
+        return target in inside or info.parent_type == place or self.ontology.accepts(place, target)
 
     def _as_held(self, name: str | None, ctx: Context) -> str | None:
         """"the apple" while holding an apple slice means the slice."""
@@ -261,3 +278,5 @@ def _advance(ctx: Context, s: PlanStep) -> None:
         ctx.held, ctx.last = s.object, s.object
     elif s.action is Action.PUT:
         ctx.last, ctx.held = s.object, None
+        if ctx.at:
+            ctx.contents.setdefault(ctx.at, []).append(s.object)
