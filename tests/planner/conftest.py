@@ -8,13 +8,12 @@ from collections.abc import Iterator
 
 import pytest
 from fastapi.testclient import TestClient
-
 from robogpt_planner.backends.template import TemplateBackend
 from robogpt_planner.main import create_app
 from robogpt_planner.settings import PlannerSettings
 
 
-def ready_client(app) -> TestClient:  # noqa: ANN001
+def ready_client(app) -> TestClient:
     client = TestClient(app)
     client.__enter__()
     for _ in range(400):

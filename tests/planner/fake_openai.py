@@ -12,7 +12,7 @@ import json
 import socket
 import threading
 import time
-from typing import Any
+from typing import Any, Self
 
 import uvicorn
 from fastapi import FastAPI, Request
@@ -36,7 +36,7 @@ class FakeOpenAI:
     def base_url(self) -> str:
         return f"http://127.0.0.1:{self.port}/v1"
 
-    def __enter__(self) -> FakeOpenAI:
+    def __enter__(self) -> Self:
         self.thread.start()
         for _ in range(200):
             if self.server.started:
@@ -48,7 +48,7 @@ class FakeOpenAI:
         self.server.should_exit = True
         self.thread.join(timeout=5)
 
-    async def _complete(self, request: Request):  # noqa: ANN202
+    async def _complete(self, request: Request):
         body = await request.json()
         self.requests.append(body)
         if self.mode == "http500":

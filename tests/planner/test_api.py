@@ -3,7 +3,6 @@
 import time
 
 from fastapi.testclient import TestClient
-
 from robogpt_planner.main import create_app
 from robogpt_planner.settings import PlannerSettings
 

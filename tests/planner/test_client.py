@@ -2,7 +2,6 @@
 
 import httpx
 import pytest
-
 from robogpt_shared.clients.planner import PlannerClient
 from robogpt_shared.contracts.planner import (
     BackendUnavailable,

@@ -3,18 +3,16 @@
 import importlib.util
 
 import pytest
-
+from robogpt_planner.backends.hf import HFBackend
+from robogpt_planner.main import create_app
+from robogpt_planner.match import Matcher
+from robogpt_planner.settings import PlannerSettings
 from robogpt_shared.contracts.planner import (
     BackendUnavailable,
     InvalidModelOutput,
     PlanRequest,
     UnplannableInstruction,
 )
-
-from robogpt_planner.backends.hf import HFBackend
-from robogpt_planner.main import create_app
-from robogpt_planner.match import Matcher
-from robogpt_planner.settings import PlannerSettings
 
 from tests.planner import tiny_lm
 from tests.planner.conftest import ready_client

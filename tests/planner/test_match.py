@@ -3,13 +3,11 @@
 from pathlib import Path
 
 import pytest
-
-from robogpt_shared.plan import read_jsonl, reference_plan
-
 from robogpt_planner.evaluate import evaluate_match, load_records
 from robogpt_planner.match import Matcher, MatchError
 from robogpt_planner.phrases import subgoals
 from robogpt_planner.prompt import parse_subgoals
+from robogpt_shared.plan import read_jsonl, reference_plan
 
 ROOT = Path(__file__).resolve().parents[2]
 MATCHER = Matcher()
@@ -91,8 +89,8 @@ def test_embeddings_resolve_words_the_lexicon_lacks():
         matcher.match(["find the spaceship"])
 
 
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 WORDS = ["find", "pick up", "put", "the", "it", "in", "apple", "fridge", "open", "close", "turn on", "lamp",
          "slice", "knife", "heat", "wash", "banana", "left", "go to", ",", "and", "then", "sink", "a", "mug"]

@@ -3,7 +3,6 @@
 import socket
 
 import pytest
-
 from robogpt_planner.main import create_app
 from robogpt_planner.phrases import subgoals
 from robogpt_planner.settings import PlannerSettings

@@ -6,14 +6,12 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
+from robogpt_planner.decode import apply_text_rules, decode_goal
+from robogpt_planner.slots import SlotModel
 from robogpt_shared.contracts.planner import PlanRequest, UnplannableInstruction
 from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.ontology import load_ontology
 from robogpt_shared.plan import Goal, TaskType, expand, plan_task_type, plans_equal, reference_plan
-
-from robogpt_planner.decode import apply_text_rules, decode_goal
-from robogpt_planner.slots import SlotModel
 
 DATA = Path(__file__).parent / "data"
 EXAMPLES = [json.loads(line) for line in (DATA / "plan_examples.jsonl").read_text().splitlines() if line.strip()]

@@ -6,10 +6,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from robogpt_planner.prompt import text_prompt, text_target
 from robogpt_shared.contracts.planner import PlanRequest
 from robogpt_shared.plan import Goal, TaskType, expand
-
-from robogpt_planner.prompt import text_prompt, text_target
 
 MEMORISED = {
     "Put a washed apple in the fridge.": expand(Goal(TaskType.PICK_CLEAN_THEN_PLACE, "Apple", "Fridge")),
@@ -22,7 +21,13 @@ def build(path: Path, steps: int = 300, arch: str = "gpt2") -> Path:
     """`arch`: "gpt2" or "llama" (the architecture of a Llama-7B RoboPlanner fine-tune, 2 tiny layers)."""
     import torch
     from tokenizers import Tokenizer, decoders, models, pre_tokenizers, trainers
-    from transformers import GPT2Config, GPT2LMHeadModel, LlamaConfig, LlamaForCausalLM, PreTrainedTokenizerFast
+    from transformers import (
+        GPT2Config,
+        GPT2LMHeadModel,
+        LlamaConfig,
+        LlamaForCausalLM,
+        PreTrainedTokenizerFast,
+    )
 
     torch.manual_seed(0)
     texts = [text_prompt(PlanRequest(instruction=i)) + text_target(p) for i, p in MEMORISED.items()]

@@ -41,15 +41,16 @@ def eval_(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Print HLP ACC overall and per task type / category, step accuracy, confusion and latency."""
-    from robogpt_shared.kit.errors import ServiceError  # noqa: PLC0415
-    from robogpt_shared.plan import PlanError  # noqa: PLC0415
-
-    from robogpt_planner.evaluate import evaluate, load_records  # noqa: PLC0415
-    from robogpt_planner.main import build_service  # noqa: PLC0415
-    from robogpt_planner.settings import PlannerSettings  # noqa: PLC0415
-
-    from robogpt_planner.evaluate import PERTURBATIONS  # noqa: PLC0415
-    from robogpt_planner.registry import FACTORIES  # noqa: PLC0415
+    from robogpt_planner.evaluate import (
+        PERTURBATIONS,
+        evaluate,
+        load_records,
+    )
+    from robogpt_planner.main import build_service
+    from robogpt_planner.registry import FACTORIES
+    from robogpt_planner.settings import PlannerSettings
+    from robogpt_shared.kit.errors import ServiceError
+    from robogpt_shared.plan import PlanError
 
     if perturb is not None and perturb not in PERTURBATIONS:
         raise typer.BadParameter(f"one of {', '.join(PERTURBATIONS)}", param_hint="--perturb")
@@ -62,7 +63,7 @@ def eval_(
     except (ValueError, UnicodeDecodeError) as exc:
         raise typer.BadParameter(f"not JSONL: {exc}", param_hint="FILE") from exc
 
-    async def run():  # noqa: ANN202
+    async def run():
         # only the backend asked for is built and warmed (PLANNER_* settings still apply to it)
         settings = PlannerSettings(backends=[backend], default_backend=backend) if backend else PlannerSettings()
         service = build_service(settings)
@@ -116,12 +117,12 @@ def match(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Measure the Match stage alone: labelled subgoals ({subgoals, steps} per record) → canonical steps."""
-    from robogpt_planner.evaluate import evaluate_match, load_records  # noqa: PLC0415
-    from robogpt_planner.match import Matcher  # noqa: PLC0415
+    from robogpt_planner.evaluate import evaluate_match, load_records
+    from robogpt_planner.match import Matcher
 
     embed = None
     if embeddings:
-        from robogpt_planner.embed import TypeEmbedder  # noqa: PLC0415  (loads torch)
+        from robogpt_planner.embed import TypeEmbedder
 
         embed = TypeEmbedder()
     try:
@@ -149,24 +150,23 @@ def run_(
     as_json: Annotated[bool, typer.Option("--json", help="print the PlanResponse JSON")] = False,
 ) -> None:
     """Plan one instruction and print the subgoals and the canonical plan."""
-    from pydantic import ValidationError  # noqa: PLC0415
-
-    from robogpt_shared.contracts.planner import PlanRequest  # noqa: PLC0415
-    from robogpt_shared.kit.errors import ServiceError  # noqa: PLC0415
+    from pydantic import ValidationError
+    from robogpt_shared.contracts.planner import PlanRequest
+    from robogpt_shared.kit.errors import ServiceError
 
     try:
         request = PlanRequest(instruction=instruction, prefix=prefix, steps=step or None, backend=backend)
     except ValidationError as exc:
         raise typer.BadParameter("; ".join(e["msg"] for e in exc.errors()), param_hint="INSTRUCTION") from exc
 
-    async def ask():  # noqa: ANN202
+    async def ask():
         if url:
-            from robogpt_shared.clients.planner import PlannerClient  # noqa: PLC0415
+            from robogpt_shared.clients.planner import PlannerClient
 
             async with PlannerClient(url, timeout=120) as client:
                 return await client.plan(request)
-        from robogpt_planner.main import build_service  # noqa: PLC0415
-        from robogpt_planner.settings import PlannerSettings  # noqa: PLC0415
+        from robogpt_planner.main import build_service
+        from robogpt_planner.settings import PlannerSettings
 
         settings = PlannerSettings(backends=[backend], default_backend=backend) if backend else PlannerSettings()
         service = build_service(settings)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from fastapi import APIRouter
-
 from robogpt_shared.contracts.planner import (
     BackendsResponse,
     PlanBatchRequest,

@@ -23,7 +23,6 @@ from robogpt_shared.plan import HlpReport, plan_task_type, read_jsonl, record_ty
 
 from robogpt_planner.service import PlannerService
 
-
 PERTURBATIONS = ("lower", "typos", "polite")
 
 
@@ -123,14 +122,14 @@ def load_records(path: str | Path, limit: int | None = None) -> list[dict[str, A
     return records
 
 
-def evaluate_match(matcher, records: Sequence[Mapping[str, Any]]) -> dict[str, Any]:  # noqa: ANN001
+def evaluate_match(matcher, records: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Match measured on its own: each record's `subgoals` in order (one context per record) against
     the labelled `steps` (one list of "Action Type" strings per subgoal).
 
     Reports exact match per subgoal (all its steps right), first-step action and object accuracy,
     and the share of whole records whose every subgoal matched.
     """
-    from robogpt_planner.match import Context, MatchError  # noqa: PLC0415
+    from robogpt_planner.match import Context, MatchError
 
     n = exact = action_ok = object_ok = unmatched = whole = 0
     for record in records:

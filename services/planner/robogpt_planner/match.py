@@ -24,8 +24,8 @@ from robogpt_planner.lexicon import Mention, mentions, normalize
 VERBS: list[tuple[str, str]] = [  # (regex over normalized text, action or block); first match by position
     (r"turn (?:\w+ ){0,3}?on|switch (?:\w+ ){0,3}?on|toggle (?:object )?on|power on|activate|start", "ToggleOn"),
     (r"turn (?:\w+ ){0,3}?off|switch (?:\w+ ){0,3}?off|toggle (?:object )?off|power off|deactivate|stop", "ToggleOff"),
-    (r"find|go to|go|walk|move to|move|head|navigat\w*|locate|approach|look for|search for|turn to|return to|face|"
-     r"carry|bring|cross|step", "Navigate"),
+    ((r"find|go to|go|walk|move to|move|head|navigat\w*|locate|approach|look for|search for|turn to|return to|face|"
+     r"carry|bring|cross|step"), "Navigate"),
     (r"pick ?up|pick|grab|take|get|lift|remove|collect|retrieve", "Pickup"),
     (r"put|place|drop|set|leave|insert|deposit|store|throw|toss", "Put"),
     (r"open", "Open"),
@@ -218,7 +218,7 @@ class Matcher:
             return inner
         return [step("Open", receptacle), *inner, step("Close", receptacle)]
 
-    def _put(self, rest: str, found: list[Mention], ctx: Context, resolve) -> list[PlanStep]:  # noqa: ANN001
+    def _put(self, rest: str, found: list[Mention], ctx: Context, resolve) -> list[PlanStep]:
         objs = self.ontology.objects
         split = _INTO.search(rest)
         before = [m for m in found if split is None or m.start < split.start()]
@@ -234,7 +234,7 @@ class Matcher:
             steps.append(step("Navigate", receptacle))
         return steps + self._in_openable(receptacle or ctx.at, ctx, [step("Put", held)])
 
-    def _block(self, kind: str, found: list[Mention], ctx: Context, resolve) -> list[PlanStep]:  # noqa: ANN001
+    def _block(self, kind: str, found: list[Mention], ctx: Context, resolve) -> list[PlanStep]:
         objs = self.ontology.objects
         x = self._as_held(next((m.type for m in found if objs[m.type].pickupable), None), ctx) or ctx.held
         if x is None:
@@ -260,7 +260,7 @@ class Matcher:
         return best[0]
 
 
-def _toggle_ok(objs) -> Callable[[str], bool]:  # noqa: ANN001
+def _toggle_ok(objs) -> Callable[[str], bool]:
     return lambda t: objs[t].toggleable or t in ("StoveKnob", "StoveBurner")
 
 

@@ -12,7 +12,6 @@ from collections.abc import Sequence
 from robogpt_shared.contracts.plan import Action, PlanStep
 from robogpt_shared.ontology import load_ontology
 
-
 _CONTAINERS = frozenset({"SinkBasin", "BathtubBasin", "GarbageCan", "Bowl", "Pot", "Pan", "Mug", "Cup",
                          "LaundryHamper", "Sink", "Bathtub", "Cart", "Box"})
 

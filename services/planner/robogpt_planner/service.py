@@ -49,7 +49,7 @@ class PlannerService:
         async def one(name: str, backend: PlannerBackend) -> None:
             try:
                 await backend.warmup()
-            except Exception as exc:  # a backend's failure is reported, never fatal to the service
+            except Exception as exc:  # noqa: BLE001  (a backend failure is reported, never fatal to the service)
                 self._failed[name] = str(exc) or type(exc).__name__
                 log.warning("backend not ready", extra={"fields": {"backend": name, "reason": self._failed[name]}})
 

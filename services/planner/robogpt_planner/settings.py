@@ -6,7 +6,6 @@ from pathlib import Path
 
 from pydantic import Field
 from pydantic_settings import SettingsConfigDict
-
 from robogpt_shared.kit.settings import ServiceSettings
 
 PACKAGE_DATA = Path(__file__).parent / "data"

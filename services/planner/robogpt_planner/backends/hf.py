@@ -28,7 +28,7 @@ from robogpt_planner.settings import PlannerSettings
 class HFBackend:
     name = "hf"
 
-    def __init__(self, settings: PlannerSettings, matcher: Matcher, warm_matcher=None) -> None:  # noqa: ANN001
+    def __init__(self, settings: PlannerSettings, matcher: Matcher, warm_matcher=None) -> None:
         self.path = settings.hf_model_path
         self.adapter = settings.hf_adapter_path
         self.device = settings.hf_device
@@ -64,14 +64,14 @@ class HFBackend:
         return None
 
     def _load(self) -> None:
-        import torch  # noqa: PLC0415
-        from transformers import AutoModelForCausalLM, AutoTokenizer  # noqa: PLC0415
+        import torch
+        from transformers import AutoModelForCausalLM, AutoTokenizer
 
         name = self.dtype if self.dtype != "auto" else ("float16" if self.device.startswith("cuda") else "float32")
         tokenizer = AutoTokenizer.from_pretrained(self.path, local_files_only=True)
         lm = AutoModelForCausalLM.from_pretrained(self.path, local_files_only=True, dtype=getattr(torch, name))
         if self.adapter is not None:
-            from peft import PeftModel  # noqa: PLC0415
+            from peft import PeftModel
 
             lm = PeftModel.from_pretrained(lm, str(self.adapter), local_files_only=True)
             self.model = f"{self.path}+lora:{self.adapter}"
@@ -85,7 +85,7 @@ class HFBackend:
         return None if self._lm is not None else (self._error or "loading")
 
     def _generate(self, prompt: str, max_new_tokens: int, temperature: float) -> str:
-        import torch  # noqa: PLC0415
+        import torch
 
         tok = self._tokenizer
         inputs = tok(prompt, return_tensors="pt").to(self.device)

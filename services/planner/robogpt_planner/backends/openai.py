@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import httpx
-
 from robogpt_shared.contracts.planner import BackendUnavailable, InvalidModelOutput, PlanRequest
 from robogpt_shared.kit.errors import ServiceError
 
@@ -25,14 +24,13 @@ from robogpt_planner.match import Matcher
 from robogpt_planner.prompt import SUBGOALS_SCHEMA, chat_messages
 from robogpt_planner.settings import PlannerSettings
 
-
 CONCURRENCY = 8
 
 
 class OpenAIBackend:
     name = "openai"
 
-    def __init__(self, settings: PlannerSettings, matcher: Matcher, warm_matcher=None) -> None:  # noqa: ANN001
+    def __init__(self, settings: PlannerSettings, matcher: Matcher, warm_matcher=None) -> None:
         self.base_url = (settings.openai_base_url or "").rstrip("/")
         self.model = settings.openai_model
         self._key = settings.openai_api_key
