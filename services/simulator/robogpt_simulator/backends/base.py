@@ -21,8 +21,9 @@ from robogpt_shared.contracts.simulator import (
     StepResult,
 )
 
-MAX_STEPS = 1000
-MAX_FAILURES = 10
+from robogpt_simulator.backends.limits import MAX_FAILURES, MAX_STEPS
+
+__all__ = ["MAX_FAILURES", "MAX_STEPS", "EpisodeInfo", "Simulator"]
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ from robogpt_shared.contracts.simulator import (
     NAV_ACTIONS,
     Action,
     EpisodeNotStarted,
-    EpisodeOver,
     GoalStatus,
     InvalidReset,
     Observation,
@@ -23,7 +22,8 @@ from robogpt_shared.geometry import Camera
 
 from robogpt_simulator import dynamics, goals
 from robogpt_simulator.actions import check_action
-from robogpt_simulator.backends.base import MAX_FAILURES, MAX_STEPS, EpisodeInfo
+from robogpt_simulator.backends.base import EpisodeInfo
+from robogpt_simulator.backends.limits import EpisodeLimits
 from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import Episode, episode_from_traj
 from robogpt_simulator.masks import decode_mask, target_from_mask
@@ -44,10 +44,7 @@ class BuiltinSimulator:
         self._info: EpisodeInfo | None = None
         self.render = render
         self.camera = Camera()
-        self.steps = 0
-        self.failures = 0
-        self.terminated = False
-        self.truncated = False
+        self.limits = EpisodeLimits()
         self.rng = random.Random(0)
 
     # ---- lifecycle --------------------------------------------------------------------------
@@ -71,8 +68,7 @@ class BuiltinSimulator:
         self.rng = random.Random(seed)
         self.render = opts.render
         self.camera = Camera(width=opts.frame_size, height=opts.frame_size)
-        self.steps = self.failures = 0
-        self.terminated = self.truncated = False
+        self.limits = EpisodeLimits()
         episode_id = self.episode_id or uuid.UUID(int=random.Random(f"{seed}:{episode.source}").getrandbits(128)).hex
         self._info = EpisodeInfo(episode_id, episode.scene, episode.goal, episode.goal_text, episode.expert_path_length)
         return self._observe()
@@ -97,9 +93,7 @@ class BuiltinSimulator:
     # ---- stepping ---------------------------------------------------------------------------
     def step(self, action: Action) -> StepResult:
         ep = self._require()
-        if self.terminated or self.truncated:
-            raise EpisodeOver("the episode has ended; reset to start another",
-                              detail={"terminated": self.terminated, "truncated": self.truncated})
+        self.limits.check_open()
         target, recep, named = self._validate(action)
         world = ep.world
         if action.mask is not None:
@@ -111,13 +105,7 @@ class BuiltinSimulator:
                 ok, msg = self._interact(action.action, picked, picked if action.action == "PutObject" else None, named)
         else:
             ok, msg = self._apply(action.action, target, recep, named)
-        self.steps += 1
-        if not ok:
-            self.failures += 1
-        if action.action == "Stop":
-            self.terminated = True
-        if self.steps >= MAX_STEPS or self.failures >= MAX_FAILURES:
-            self.truncated = not self.terminated
+        self.limits.record(ok, stop=action.action == "Stop")
         carry(world)
         return StepResult(observation=self._observe(), action_success=ok, error_message=msg,
                           terminated=self.terminated, truncated=self.truncated, steps=self.steps,
@@ -187,3 +175,24 @@ class BuiltinSimulator:
         return StateResponse(episode_id=self._info.episode_id, scene=ep.scene, steps=self.steps,
                              failures=self.failures, terminated=self.terminated, truncated=self.truncated,
                              pose=ep.world.agent.pose(), held_object=ep.world.held, objects=objs)
+
+    # ---- counters (the shared limits) -------------------------------------------------------
+    @property
+    def steps(self) -> int:
+        return self.limits.steps
+
+    @property
+    def failures(self) -> int:
+        return self.limits.failures
+
+    @failures.setter
+    def failures(self, value: int) -> None:
+        self.limits.failures = value
+
+    @property
+    def terminated(self) -> bool:
+        return self.limits.terminated
+
+    @property
+    def truncated(self) -> bool:
+        return self.limits.truncated

@@ -19,7 +19,6 @@ from robogpt_shared.contracts.simulator import (
     NAV_ACTIONS,
     Action,
     EpisodeNotStarted,
-    EpisodeOver,
     Frames,
     GoalStatus,
     InvalidReset,
@@ -35,7 +34,8 @@ from robogpt_shared.kit.errors import Unavailable
 
 from robogpt_simulator import goals
 from robogpt_simulator.actions import check_action
-from robogpt_simulator.backends.base import MAX_FAILURES, MAX_STEPS, EpisodeInfo
+from robogpt_simulator.backends.base import EpisodeInfo
+from robogpt_simulator.backends.limits import EpisodeLimits
 from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import AGENT_EYE_OFFSET, episode_from_traj
 from robogpt_simulator.masks import decode_mask
@@ -66,8 +66,7 @@ class ThorSimulator:
         self.heated: set[str] = set()
         self.cooled: set[str] = set()
         self.cleaned: set[str] = set()
-        self.steps = self.failures = 0
-        self.terminated = self.truncated = False
+        self.limits = EpisodeLimits()
         self.render = True
         self.camera = Camera()
         self._scene = ""
@@ -95,8 +94,7 @@ class ThorSimulator:
         c.step({"action": "SetObjectToggles", "objectToggles": scene.get("object_toggles", [])})
         self._event = c.step(dict(scene["init_action"]))
         self.heated, self.cooled, self.cleaned = set(), set(), set()
-        self.steps = self.failures = 0
-        self.terminated = self.truncated = False
+        self.limits = EpisodeLimits()
         self.render, self.camera, self._scene = opts.render, Camera(opts.frame_size, opts.frame_size), episode.scene
         self._goal = episode.goal
         self._info = EpisodeInfo(self.episode_id or uuid.uuid4().hex, episode.scene, episode.goal,
@@ -128,8 +126,7 @@ class ThorSimulator:
 
     def step(self, action: Action) -> StepResult:
         self._require()
-        if self.terminated or self.truncated:
-            raise EpisodeOver("the episode has ended; reset to start another")
+        self.limits.check_open()
         check_action(action)
         objects = self._objects()
         for oid in (action.object_id, action.receptacle_object_id):
@@ -143,11 +140,7 @@ class ThorSimulator:
                 ok, msg = False, "Bad interact mask: no visible object under the mask"
         if ok and action.action != "Stop":
             ok, msg = self._thor(action.action, target)
-        self.steps += 1
-        self.failures += not ok
-        self.terminated = self.terminated or action.action == "Stop"
-        if self.steps >= MAX_STEPS or self.failures >= MAX_FAILURES:
-            self.truncated = not self.terminated
+        self.limits.record(ok, stop=action.action == "Stop")
         return StepResult(observation=self._observe(), action_success=ok, error_message=msg,
                           terminated=self.terminated, truncated=self.truncated, steps=self.steps,
                           failures=self.failures, goal=self.goal_status())
@@ -280,3 +273,19 @@ class ThorSimulator:
                              failures=self.failures, terminated=self.terminated, truncated=self.truncated,
                              pose=self._pose(), held_object=self._held(),
                              objects=[self._state(o) for o in self._require().metadata["objects"]])
+
+    @property
+    def steps(self) -> int:
+        return self.limits.steps
+
+    @property
+    def failures(self) -> int:
+        return self.limits.failures
+
+    @property
+    def terminated(self) -> bool:
+        return self.limits.terminated
+
+    @property
+    def truncated(self) -> bool:
+        return self.limits.truncated

@@ -1,0 +1,34 @@
+"""The episode limits every backend shares (ALFRED's eval: 1000 steps, 10 failed actions; Stop ends).
+
+One small object, used by each backend's `step`, so the rule lives in one place (Gymnasium keeps
+such rules in wrappers): `check_open()` before acting, `record(ok, stop)` after.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from robogpt_shared.contracts.simulator import EpisodeOver
+
+MAX_STEPS = 1000
+MAX_FAILURES = 10
+
+
+@dataclass
+class EpisodeLimits:
+    steps: int = 0
+    failures: int = 0
+    terminated: bool = False
+    truncated: bool = False
+
+    def check_open(self) -> None:
+        if self.terminated or self.truncated:
+            raise EpisodeOver("the episode has ended; reset to start another",
+                              detail={"terminated": self.terminated, "truncated": self.truncated})
+
+    def record(self, ok: bool, stop: bool) -> None:
+        self.steps += 1
+        self.failures += not ok
+        self.terminated = self.terminated or stop
+        if self.steps >= MAX_STEPS or self.failures >= MAX_FAILURES:
+            self.truncated = not self.terminated
