@@ -103,3 +103,14 @@ def test_broken_template_parameters_mean_not_ready(tmp_path):
         assert c.get("/readyz").status_code == 503
         assert c.get("/livez").status_code == 200
         error(c.post("/plan", json={"instruction": SOAP}), 503, "backend_unavailable")
+
+
+def test_backend_with_missing_libraries_is_left_out(monkeypatch):
+    from robogpt_planner import registry
+
+    def broken(settings):
+        raise ImportError("No module named 'torch'")
+
+    monkeypatch.setitem(registry.FACTORIES, "hf", broken)
+    backends = registry.build_backends(PlannerSettings(backends=["template", "hf"]))
+    assert list(backends) == ["template"]

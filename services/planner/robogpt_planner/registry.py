@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import logging
 from collections.abc import Callable
 
 from robogpt_planner.backends.base import PlannerBackend
@@ -45,6 +46,8 @@ def _openai(settings: PlannerSettings) -> PlannerBackend:
     return OpenAIBackend(settings, *matcher(settings))
 
 
+log = logging.getLogger("robogpt.planner")
+
 FACTORIES: dict[str, Callable[[PlannerSettings], PlannerBackend]] = {
     "robo": _robo,
     "template": _template,
@@ -62,4 +65,12 @@ def build_backends(settings: PlannerSettings) -> dict[str, PlannerBackend]:
     unknown = [n for n in settings.backends if n not in FACTORIES]
     if unknown:
         raise ValueError(f"PLANNER_BACKENDS names unknown backends {unknown}; known: {sorted(FACTORIES)}")
-    return {name: FACTORIES[name](settings) for name in settings.backends if available(name)}
+    backends: dict[str, PlannerBackend] = {}
+    for name in settings.backends:
+        if not available(name):
+            continue
+        try:
+            backends[name] = FACTORIES[name](settings)
+        except ImportError as exc:  # a backend whose libraries are missing is left out, not fatal
+            log.warning("backend left out", extra={"fields": {"backend": name, "reason": str(exc)}})
+    return backends
