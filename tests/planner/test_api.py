@@ -114,3 +114,12 @@ def test_backend_with_missing_libraries_is_left_out(monkeypatch):
     monkeypatch.setitem(registry.FACTORIES, "hf", broken)
     backends = registry.build_backends(PlannerSettings(backends=["template", "hf"]))
     assert list(backends) == ["template"]
+
+
+def test_metrics_count_plans_by_backend_and_outcome(client):
+    client.post("/plan", json={"instruction": SOAP})
+    client.post("/plan", json={"instruction": "§§§ ¶¶¶"})
+    text = client.get("/metrics").text
+    assert 'planner_plans_total{backend="template",outcome="ok"}' in text
+    assert 'planner_plans_total{backend="template",outcome="unplannable_instruction"}' in text
+    assert "planner_backend_seconds_bucket" in text

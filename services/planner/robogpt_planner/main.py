@@ -22,7 +22,7 @@ def build_service(settings: PlannerSettings) -> PlannerService:
 def create_app(settings: PlannerSettings | None = None) -> FastAPI:
     settings = settings or PlannerSettings()
     service = build_service(settings)
-    return create_service_app(
+    app = create_service_app(
         name="planner",
         version=__version__,
         settings=settings,
@@ -32,3 +32,5 @@ def create_app(settings: PlannerSettings | None = None) -> FastAPI:
         shutdown=service.aclose,
         description="RoboPlanner: instruction → free-text subgoals → canonical plan, behind swappable backends.",
     )
+    app.state.metrics_registry.register(service.metrics)  # planner_plans_total, planner_backend_seconds
+    return app

@@ -21,6 +21,7 @@ from robogpt_shared.contracts.planner import (
 from robogpt_shared.kit.errors import ServiceError
 
 from robogpt_planner.backends.base import BackendPlan, PlannerBackend
+from robogpt_planner.metrics import PlannerMetrics
 
 log = logging.getLogger("robogpt.planner")
 FALLBACK = "template"
@@ -33,13 +34,16 @@ class PlannerService:
     backend go to `template` instead, and `/backends` says why.
     """
 
-    def __init__(self, backends: Mapping[str, PlannerBackend], default: str) -> None:
+    def __init__(
+        self, backends: Mapping[str, PlannerBackend], default: str, metrics: PlannerMetrics | None = None
+    ) -> None:
         if default not in backends:
             raise ValueError(f"default backend {default!r} is not registered ({sorted(backends)})")
         self.backends = dict(backends)
         self._default = default
         self._failed: dict[str, str] = {}
         self._warmed = asyncio.Event()
+        self.metrics = metrics or PlannerMetrics()
 
     # --- lifecycle -----------------------------------------------------------------------------
 
@@ -108,8 +112,14 @@ class PlannerService:
     async def plan(self, request: PlanRequest) -> PlanResponse:
         backend = self.backend(request.backend)
         start = time.perf_counter()
-        result = await backend.plan(request)
-        return _response(backend, result, start, 1)
+        try:
+            result = await backend.plan(request)
+        except ServiceError as exc:
+            self.metrics.observe(backend.name, exc.code)
+            raise
+        response = _response(backend, result, start, 1)
+        self.metrics.observe(backend.name, "ok", response.latency_ms / 1000)
+        return response
 
     async def plan_batch(self, batch: PlanBatchRequest) -> PlanBatchResponse:
         start = time.perf_counter()
@@ -132,9 +142,13 @@ class PlannerService:
             except ServiceError as exc:
                 planned = [exc] * len(idx)
             for i, p in zip(idx, planned, strict=True):
-                results[i] = _error_item(p) if isinstance(p, ServiceError) else PlanBatchItem(
-                    result=_response(backend, p, group_start, len(idx))
-                )
+                if isinstance(p, ServiceError):
+                    self.metrics.observe(backend.name, p.code)
+                    results[i] = _error_item(p)
+                else:
+                    response = _response(backend, p, group_start, len(idx))
+                    self.metrics.observe(backend.name, "ok", response.latency_ms / 1000)
+                    results[i] = PlanBatchItem(result=response)
         return PlanBatchResponse(
             results=[r for r in results if r is not None], latency_ms=(time.perf_counter() - start) * 1000
         )
