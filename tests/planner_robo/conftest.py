@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
 from robogpt_planner.dataset import templates
 from robogpt_planner.dataset.build import build
 from robogpt_planner.model.encoder import TextEncoder

@@ -7,13 +7,12 @@ import random
 from pathlib import Path
 
 import pytest
-
-from robogpt_shared.ontology import load_ontology
-from robogpt_shared.plan import expand_all
 from robogpt_planner.dataset import noise, templates
 from robogpt_planner.dataset.build import build, check
 from robogpt_planner.dataset.card import render
 from robogpt_planner.model.program import goal_from_dict
+from robogpt_shared.ontology import load_ontology
+from robogpt_shared.plan import expand_all
 
 ROOT = Path(__file__).resolve().parents[2]
 

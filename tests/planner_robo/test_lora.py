@@ -28,9 +28,8 @@ def tiny_lm(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_lora_trains_and_saves_a_loadable_adapter(tmp_path: Path, tiny_dataset: Path, tiny_lm: Path) -> None:
     from peft import PeftModel
-    from transformers import AutoModelForCausalLM
-
     from robogpt_planner.model.lora import LoraConfig, train_lora
+    from transformers import AutoModelForCausalLM
 
     losses = []
     info = train_lora(tiny_dataset, tiny_lm, tmp_path / "adapter",

@@ -5,13 +5,20 @@ from __future__ import annotations
 import random
 
 import pytest
-
-from robogpt_shared.plan import Goal, TaskType, expand
 from robogpt_planner.dataset import templates
 from robogpt_planner.model.program import (
-    END, IGNORE, SLOTS, TASKS, canonical_goal, goal_from_dict, goal_from_labels, goal_labels, goal_to_dict,
+    END,
+    IGNORE,
+    SLOTS,
+    TASKS,
+    canonical_goal,
+    goal_from_dict,
+    goal_from_labels,
+    goal_labels,
+    goal_to_dict,
     program_labels,
 )
+from robogpt_shared.plan import Goal, TaskType, expand
 
 
 def sampled_goals(n: int, seed: int = 0) -> list[Goal]:

@@ -7,11 +7,10 @@ import json
 from pathlib import Path
 
 import httpx
-
-from robogpt_shared.plan import expand_all
 from robogpt_planner.dataset.build import build
 from robogpt_planner.dataset.self_instruct import SelfInstruct, feedback, repair
 from robogpt_shared.contracts.plan import parse_plan_text
+from robogpt_shared.plan import expand_all
 
 ROOT = Path(__file__).resolve().parents[2]
 GOOD = "Instruction: Put the mug in the cabinet.\nPlan:\nNavigate Mug\nPickup Mug\nNavigate Cabinet\nOpen Cabinet\nPut Mug\nClose Cabinet"

@@ -5,12 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from safetensors.torch import load_file
-
 from robogpt_planner.model.network import NetConfig
 from robogpt_planner.model.predictor import RoboModel
 from robogpt_planner.model.train import CHECKPOINT, TrainConfig, train
 from robogpt_planner.model.weights import CONFIG, WEIGHTS, WeightsError, load_weights
+from safetensors.torch import load_file
 
 SMALL = NetConfig(d_model=64, n_heads=2, n_layers=1, d_ff=128, d_kv=32)
 CFG = TrainConfig(seed=3, epochs=2, batch_size=8, warmup_steps=2, checkpoint_every=2, threads=1, max_steps=6)

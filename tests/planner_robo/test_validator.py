@@ -6,10 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
-
+from robogpt_planner.dataset.validator import achieves, validate
 from robogpt_shared.contracts.plan import parse_plan_text
 from robogpt_shared.plan import Goal, TaskType, expand, goal_from_record, read_jsonl
-from robogpt_planner.dataset.validator import achieves, validate
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -4,28 +4,35 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
 app = typer.Typer(help="Datasets the planner trains on.", no_args_is_help=True)
 
 
+@app.callback()
+def _group() -> None:
+    """Datasets the planner trains on."""
+
+
 @app.command("build")
 def build(
-    alfred: Path = typer.Option(Path("data/alfred/alfred_train.jsonl.zst"), help="ALFRED train annotations"),
-    out: Path = typer.Option(Path("data/planning/build"), help="folder for planning.jsonl and report.json"),
-    card: Path = typer.Option(Path("data/planning/README.md"), help="where the dataset card goes"),
-    seed: int = typer.Option(0, help="random seed (the same seed gives the same file)"),
-    scale: float = typer.Option(1.0, help="multiply the templated category counts"),
-    llm_url: str = typer.Option("", envvar="ROBOGPT_LLM_URL", help="OpenAI-compatible base URL for self-instruct"),
-    llm_model: str = typer.Option("", envvar="ROBOGPT_LLM_MODEL", help="model name at that endpoint"),
-    self_instruct: int = typer.Option(0, help="how many self-instruct pairs to request (needs --llm-url)"),
+    alfred: Annotated[Path, typer.Option(help="ALFRED train annotations")] = Path("data/alfred/alfred_train.jsonl.zst"),
+    out: Annotated[Path, typer.Option(help="folder for planning.jsonl and report.json")] = Path("data/planning/build"),
+    card: Annotated[Path, typer.Option(help="where the dataset card goes")] = Path("data/planning/README.md"),
+    seed: Annotated[int, typer.Option(help="random seed (the same seed gives the same file)")] = 0,
+    scale: Annotated[float, typer.Option(help="multiply the templated category counts")] = 1.0,
+    llm_url: Annotated[str, typer.Option(envvar="ROBOGPT_LLM_URL", help="OpenAI-compatible base URL for self-instruct")] = "",
+    llm_model: Annotated[str, typer.Option(envvar="ROBOGPT_LLM_MODEL", help="model name at that endpoint")] = "",
+    limit_alfred: Annotated[int, typer.Option(help="only the first N ALFRED records (0 = all)")] = 0,
+    self_instruct: Annotated[int, typer.Option(help="how many self-instruct pairs to request (needs --llm-url)")] = 0,
 ) -> None:
     """Build the planning dataset and its card."""
     from rich.console import Console
     from rich.progress import Progress
-
-    from robogpt_planner.dataset.build import DEFAULT_COUNTS, build as run_build
+    from robogpt_planner.dataset.build import DEFAULT_COUNTS
+    from robogpt_planner.dataset.build import build as run_build
     from robogpt_planner.dataset.card import render
 
     console = Console()
@@ -40,7 +47,7 @@ def build(
         console.print("[yellow]no --llm-url: self-instruct skipped; the validator still checks all templated data")
     with Progress(console=console) as progress:
         task = progress.add_task("building", total=None)
-        report = run_build(alfred, out, seed=seed, counts=counts, extra=extra,
+        report = run_build(alfred, out, seed=seed, counts=counts, extra=extra, limit_alfred=limit_alfred or None,
                            progress=lambda n: progress.advance(task, n))
     if gen is not None:
         console.print(f"self-instruct: {gen.report()}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
@@ -16,19 +17,21 @@ def _group() -> None:
 
 @app.command("planner")
 def planner(
-    data: Path = typer.Option(Path("data/planning/build/planning.jsonl"), help="built dataset (robogpt data build)"),
-    cache: Path = typer.Option(Path("data/planning/build/states"), help="MiniLM state cache"),
-    out: Path = typer.Option(Path("services/planner/robogpt_planner/weights"), help="where the weights go"),
-    work: Path = typer.Option(Path("data/planning/build/train"), help="checkpoints (resumable)"),
-    seed: int = typer.Option(0),
-    epochs: int = typer.Option(5),
-    batch_size: int = typer.Option(64),
-    lr: float = typer.Option(1e-3),
-    threads: int = typer.Option(1, help="torch threads (1 is fastest on a shared 2-core box)"),
-    max_steps: int = typer.Option(0, help="stop after this many steps (0 = all epochs)"),
-    resume: bool = typer.Option(True, help="continue from the checkpoint in --work"),
-    lora: bool = typer.Option(False, help="LoRA fine-tuning of an HF causal LM instead (plan as text)"),
-    hf_model: str = typer.Option("", help="with --lora: a local HF causal LM folder"),
+    data: Annotated[Path, typer.Option(help="built dataset (robogpt data build)")] = Path(
+        "data/planning/build/planning.jsonl"),
+    cache: Annotated[Path, typer.Option(help="MiniLM state cache")] = Path("data/planning/build/states"),
+    out: Annotated[Path, typer.Option(help="where the weights go")] = Path(
+        "services/planner/robogpt_planner/weights"),
+    work: Annotated[Path, typer.Option(help="checkpoints (resumable)")] = Path("data/planning/build/train"),
+    seed: Annotated[int, typer.Option()] = 0,
+    epochs: Annotated[int, typer.Option()] = 4,
+    batch_size: Annotated[int, typer.Option()] = 64,
+    lr: Annotated[float, typer.Option()] = 1e-3,
+    threads: Annotated[int, typer.Option(help="torch threads (1 is fastest on a shared 2-core box)")] = 1,
+    max_steps: Annotated[int, typer.Option(help="stop after this many steps (0 = all epochs)")] = 0,
+    resume: Annotated[bool, typer.Option(help="continue from the checkpoint in --work")] = True,
+    lora: Annotated[bool, typer.Option(help="LoRA-tune an HF causal LM instead (plan as text)")] = False,
+    hf_model: Annotated[str, typer.Option(help="with --lora: a local HF causal LM folder")] = "",
 ) -> None:
     """Train the planner; the same seed, data and thread count rebuild the same weights."""
     from rich.console import Console
@@ -44,6 +47,8 @@ def planner(
 
         def tick(step: int, total: int, loss: float) -> None:
             progress.update(task, completed=step, total=total, loss=loss)
+            if not console.is_terminal and (step % 100 == 0 or step == total):  # logs: a line per 100 steps
+                console.print(f"step {step}/{total} loss {loss:.4f}")
 
         if lora:
             from robogpt_planner.model.lora import LoraConfig, train_lora

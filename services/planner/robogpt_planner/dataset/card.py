@@ -24,8 +24,8 @@ def render(report: dict, command: str) -> str:
         "three minutes). Output: `data/planning/build/planning.jsonl`, one example per line, loadable with",
         "`datasets.load_dataset(\"json\", data_files=\"data/planning/build/planning.jsonl\")`.",
         "",
-        f"**{report['total']:,} examples.** Validator rejection rate: {report['rejection_rate']:.2%} "
-        f"({sum(rej.values()):,} of {sum(cand.values()):,} candidates dropped).",
+        (f"**{report['total']:,} examples.** Validator rejection rate: {report['rejection_rate']:.2%} "
+         f"({sum(rej.values()):,} of {sum(cand.values()):,} candidates dropped)."),
         "",
         "## Fields",
         "",

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import random
 
-from robogpt_shared.plan import Goal, TaskType
 from robogpt_planner.dataset.names import article, plural, say
+from robogpt_shared.plan import Goal, TaskType
 
 NUMBERS = {2: "two", 3: "three", 4: "four", 5: "five"}
 CONTAINER_LIKE = frozenset({

@@ -14,11 +14,11 @@ import random
 from collections.abc import Callable
 from dataclasses import replace
 
-from robogpt_shared.ontology import load_ontology
-from robogpt_shared.plan import Goal, PlanError, TaskType, expand_all
 from robogpt_planner.dataset import phrases as P
 from robogpt_planner.dataset.names import say
 from robogpt_planner.model.program import CONTAINERS, MRECEPS
+from robogpt_shared.ontology import load_ontology
+from robogpt_shared.plan import Goal, PlanError, TaskType, expand_all
 
 T = TaskType
 CATEGORIES = ("quantity", "hidden", "prefix", "compound", "long", "ontology")

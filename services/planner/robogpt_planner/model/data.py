@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
 from robogpt_planner.model.encoder import HIDDEN, StateCache, input_key
 from robogpt_planner.model.program import IGNORE, SLOTS, goal_from_dict, program_labels
 

@@ -11,19 +11,29 @@ accepts it. The best-scoring allowed combination whose expansion passes the symb
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import torch
-
-from robogpt_shared.contracts.plan import PlanStep
-from robogpt_shared.ontology import load_ontology
-from robogpt_shared.plan import Goal, PlanError, TaskType, expand, expand_all
 from robogpt_planner.dataset.validator import achieves, validate
 from robogpt_planner.model.network import PlannerNet
 from robogpt_planner.model.program import (
-    BASINS, CONTAINERS, END, HEAT_SOURCES, IGNORE, MAX_GOALS, MRECEPS, SLOTS, TASKS, TOGGLES, VESSELS,
-    goal_from_labels, vocab,
+    BASINS,
+    CONTAINERS,
+    END,
+    HEAT_SOURCES,
+    IGNORE,
+    MAX_GOALS,
+    MRECEPS,
+    SLOTS,
+    TASKS,
+    VESSELS,
+    goal_from_labels,
+    vocab,
 )
+from robogpt_shared.contracts.plan import PlanStep
+from robogpt_shared.ontology import load_ontology
+from robogpt_shared.plan import Goal, PlanError, TaskType, expand, expand_all
 
 T = TaskType
 TOP_OBJECTS = 8
@@ -49,73 +59,100 @@ def _requirement(task: TaskType, x: str) -> bool:
             T.PICK_CLEAN_THEN_PLACE: info.cleanable}.get(task, True)
 
 
-def _best(options: list[tuple[float, int]]) -> tuple[float, int] | None:
-    return max(options) if options else None
-
-
-def choose_goal(task: TaskType, lp: dict[str, np.ndarray]) -> tuple[float, dict[str, int], Goal] | None:
-    """The best allowed slot values for `task` given the slot log-probabilities of one position."""
+@cache
+def _pairs(task: TaskType) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """The (object index, sliced, carried type X) choices the rules allow for a task."""
     onto, types = load_ontology(), vocab().types
-    index = {t: i for i, t in enumerate(types)}
-    look = task is T.LOOK_AT_OBJ_IN_LIGHT
-    movable = task is T.PICK_AND_PLACE_WITH_MOVABLE_RECEP
-    pairs = []
+    known = set(types)
+    objs, sliced, xs = [], [], []
     for o, name in enumerate(types):
         info = onto.objects[name]
         if not info.pickupable:
             continue
         for s in (0, 1):
-            if s and (look or not info.sliceable or name.endswith("Sliced")):
+            if s and (task is T.LOOK_AT_OBJ_IN_LIGHT or not info.sliceable or name.endswith("Sliced")):
                 continue
             x = f"{name}Sliced" if s else name
-            if x in index and _requirement(task, x):
-                pairs.append((float(lp["object"][o] + lp["sliced"][s]), o, s, x))
-    pairs.sort(reverse=True)
+            if x in known and _requirement(task, x):
+                objs.append(o)
+                sliced.append(s)
+                xs.append(x)
+    return np.array(objs), np.array(sliced), tuple(xs)
+
+
+@cache
+def _allowed(slot: str, holder: str, exclude: tuple[str, ...] = ()) -> np.ndarray:
+    """Indices of the values of `slot` that may hold `holder` (containers, movable receptacles,
+    receptacles, vessels, basins)."""
+    onto, types = load_ontology(), vocab().types
+    choices = {"container": CONTAINERS, "mrecep": MRECEPS, "vessel": VESSELS, "basin": BASINS}.get(slot)
+    if slot == "parent":
+        return np.array([i for i, p in enumerate(types) if p in onto.receptacle_accepts
+                         and p not in exclude and onto.accepts(p, holder)], dtype=np.int64)
+    return np.array([i for i, c in enumerate(choices) if (c is None and slot == "container")
+                     or (c is not None and c not in exclude and onto.accepts(c, holder))], dtype=np.int64)
+
+
+def _pick(lp: np.ndarray, allowed: np.ndarray | None = None) -> tuple[float, int] | None:
+    if allowed is None:
+        i = int(np.argmax(lp))
+        return float(lp[i]), i
+    if allowed.size == 0:
+        return None
+    i = int(allowed[np.argmax(lp[allowed])])
+    return float(lp[i]), i
+
+
+def choose_goal(task: TaskType, lp: dict[str, np.ndarray]) -> tuple[float, dict[str, int], Goal] | None:
+    """The best allowed slot values for `task` given the slot log-probabilities of one position."""
+    types = vocab().types
+    look = task is T.LOOK_AT_OBJ_IN_LIGHT
+    movable = task is T.PICK_AND_PLACE_WITH_MOVABLE_RECEP
+    objs, sliced, xs = _pairs(task)
+    scores = lp["object"][objs] + lp["sliced"][sliced]
+    top = np.argsort(-scores)[:TOP_OBJECTS]
     results = []
-    for score, o, s, x in pairs[:TOP_OBJECTS]:
+    for k in top:
+        o, s, x = int(objs[k]), int(sliced[k]), xs[k]
         row = dict.fromkeys(SLOTS, IGNORE)
         row.update(task=TASKS.index(task.value), object=o, sliced=s)
-        containers = [(float(lp["container"][i]), i) for i, c in enumerate(CONTAINERS)
-                      if c is None or (not s and onto.accepts(c, x))]
-        c_score, row["container"] = _best(containers)
-        total = score + c_score
+        total = float(scores[k])
+        picks = [("container", _allowed("container", x) if not s else np.array([0]))]
         if look:
-            t_score, row["toggle"] = _best([(float(lp["toggle"][i]), i) for i in range(len(TOGGLES))])
-            total += t_score
-            row["count"] = 0
+            picks.append(("toggle", None))
         else:
-            n_score, row["count"] = _best([(float(lp["count"][i]), i) for i in range(len(lp["count"]))])
-            total += n_score
+            picks.append(("count", None))
             holder = x
             if movable:
-                ms = [(float(lp["mrecep"][i]), i) for i, m in enumerate(MRECEPS) if m != types[o] and onto.accepts(m, x)]
-                if not ms:
+                m = _pick(lp["mrecep"], _allowed("mrecep", x, (types[o],)))
+                if m is None:
                     continue
-                m_score, row["mrecep"] = _best(ms)
-                total += m_score
-                holder = MRECEPS[row["mrecep"]]
-            ps = [(float(lp["parent"][index[p]]), index[p]) for p in onto.receptacle_accepts
-                  if p in index and p not in (types[o], holder) and onto.accepts(p, holder)]
-            if not ps:
-                continue
-            p_score, row["parent"] = _best(ps)
-            total += p_score
+                total += m[0]
+                row["mrecep"] = m[1]
+                holder = MRECEPS[m[1]]
+            picks.append(("parent", _allowed("parent", holder, (types[o], holder))))
         if task is T.PICK_HEAT_THEN_PLACE:
-            h_score, row["heat_source"] = _best([(float(lp["heat_source"][i]), i) for i in range(len(HEAT_SOURCES))])
-            total += h_score
-            if HEAT_SOURCES[row["heat_source"]] == "StoveBurner":
-                vs = [(float(lp["vessel"][i]), i) for i, v in enumerate(VESSELS) if onto.accepts(v, x)]
-                if not vs:
-                    continue
-                v_score, row["vessel"] = _best(vs)
-                total += v_score
+            picks.append(("heat_source", None))
         if task is T.PICK_CLEAN_THEN_PLACE:
-            bs = [(float(lp["basin"][i]), i) for i, b in enumerate(BASINS) if onto.accepts(b, x)]
-            if not bs:
-                continue
-            b_score, row["basin"] = _best(bs)
-            total += b_score
-        results.append((total, row))
+            picks.append(("basin", _allowed("basin", x)))
+        ok = True
+        for slot, allowed in picks:
+            got = _pick(lp[slot], allowed)
+            if got is None:
+                ok = False
+                break
+            total += got[0]
+            row[slot] = got[1]
+        if ok and task is T.PICK_HEAT_THEN_PLACE and HEAT_SOURCES[row["heat_source"]] == "StoveBurner":
+            got = _pick(lp["vessel"], _allowed("vessel", x))
+            ok = got is not None
+            if ok:
+                total += got[0]
+                row["vessel"] = got[1]
+        if look:
+            row["count"] = 0
+        if ok:
+            results.append((total, row))
     for total, row in sorted(results, key=lambda r: -r[0]):
         try:
             goal = goal_from_labels(row)
@@ -126,16 +163,17 @@ def choose_goal(task: TaskType, lp: dict[str, np.ndarray]) -> tuple[float, dict[
     return None
 
 
-@torch.no_grad()
+@torch.inference_mode()
 def decode(net: PlannerNet, states: np.ndarray) -> Decoded:
     """The program and plan for one instruction's encoder states [L, 384]."""
     memory = net.memory(torch.from_numpy(np.ascontiguousarray(states, dtype=np.float32))[None])
     pad = torch.zeros(1, states.shape[0], dtype=torch.bool)
+    table = net.type_table()
     rows: list[list[int]] = [[IGNORE] * len(SLOTS)]
     goals: list[Goal] = []
     total = 0.0
     for t in range(MAX_GOALS + 1):
-        logits = net(memory, pad, torch.tensor([rows]))
+        logits = net(memory, pad, torch.tensor([rows]), table)
         lp = {s: torch.log_softmax(logits[s][0, t], -1).numpy() for s in SLOTS}
         order = [int(i) for i in np.argsort(-lp["task"])]
         chosen = None

@@ -13,10 +13,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import torch
-from torch import Tensor, nn
-
 from robogpt_planner.model.encoder import HIDDEN
 from robogpt_planner.model.program import IGNORE, MAX_GOALS, SLOTS, slot_sizes, vocab
+from torch import Tensor, nn
 
 TYPE_SLOTS = ("object", "parent")
 NEG = -1e4
@@ -114,9 +113,11 @@ class PlannerNet(nn.Module):
             x[:, 1:] = x[:, 1:] + e * ok.unsqueeze(-1)
         return x
 
-    def forward(self, memory: tuple[Tensor, Tensor], mem_pad: Tensor, prev: Tensor) -> dict[str, Tensor]:
-        """Slot logits {slot: [B, T, size]}; `mem_pad` is True at padding; `prev` as in embed_prev."""
-        table = self.type_table()
+    def forward(self, memory: tuple[Tensor, Tensor], mem_pad: Tensor, prev: Tensor,
+                table: Tensor | None = None) -> dict[str, Tensor]:
+        """Slot logits {slot: [B, T, size]}; `mem_pad` is True at padding; `prev` as in embed_prev;
+        `table` is `type_table()`, passed in by a caller that decodes many positions."""
+        table = self.type_table() if table is None else table
         x = self.embed_prev(prev, table)
         t = x.shape[1]
         causal = torch.triu(torch.ones(t, t, dtype=torch.bool, device=x.device), diagonal=1)

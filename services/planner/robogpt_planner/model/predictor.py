@@ -9,7 +9,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-
 from robogpt_planner.model.decode import Decoded, decode
 from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.weights import DEFAULT_DIR, load_weights

@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
 from robogpt_planner.model.data import Example, batches, is_holdout, n_batches, read_examples
 from robogpt_planner.model.encoder import StateCache, TextEncoder
 from robogpt_planner.model.network import NetConfig, PlannerNet, loss_fn
@@ -98,7 +97,7 @@ def slot_accuracy(net: PlannerNet, examples: list[Example], cache: StateCache, b
 
 def train(dataset: str | Path, cache_dir: str | Path, out_dir: str | Path, work_dir: str | Path, *,
           cfg: TrainConfig = TrainConfig(),
-          net_cfg: NetConfig = NetConfig(), encoder: TextEncoder | None = None, resume: bool = True,
+          net_cfg: NetConfig | None = None, encoder: TextEncoder | None = None, resume: bool = True,
           log: Callable[[str], None] = print, progress: Callable[[int, int, float], None] | None = None) -> TrainResult:
     torch.set_num_threads(cfg.threads)
     seed_everything(cfg.seed)
@@ -115,7 +114,7 @@ def train(dataset: str | Path, cache_dir: str | Path, out_dir: str | Path, work_
         cache.add(encoder, todo)
     names = torch.from_numpy(encoder.embed_phrases(type_phrases()))
     seed_everything(cfg.seed)
-    net = PlannerNet(net_cfg, names)
+    net = PlannerNet(net_cfg or NetConfig(), names)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     per_epoch = n_batches(len(train_set), cfg.batch_size)
     total = per_epoch * cfg.epochs if cfg.max_steps is None else min(cfg.max_steps, per_epoch * cfg.epochs)

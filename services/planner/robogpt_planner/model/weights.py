@@ -6,12 +6,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import torch
-from safetensors.torch import load_file, save_file
-
 from robogpt_planner.dataset.names import names
 from robogpt_planner.model.network import NetConfig, PlannerNet
 from robogpt_planner.model.program import SLOTS, vocab
+from safetensors.torch import load_file, save_file
 
 WEIGHTS = "planner.safetensors"
 CONFIG = "planner.json"

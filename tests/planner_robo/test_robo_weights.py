@@ -1,0 +1,86 @@
+"""The committed `robo` weights: they load in seconds, plan fast, and never return an invalid step,
+whatever the spelling, case, politeness or objects of the instruction."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+import pytest
+from robogpt_planner.backends.robo import RoboBackend
+from robogpt_planner.dataset.validator import validate
+from robogpt_planner.model.weights import CONFIG, DEFAULT_DIR, WEIGHTS
+from robogpt_shared.contracts.planner import PlanRequest, UnplannableInstruction
+from robogpt_shared.plan import Goal, TaskType, expand
+
+pytestmark = pytest.mark.skipif(not (DEFAULT_DIR / WEIGHTS).exists() or not (DEFAULT_DIR / CONFIG).exists(),
+                                reason="no committed robo weights (run `robogpt train planner`)")
+
+
+@pytest.fixture(scope="module")
+def robo() -> RoboBackend:
+    backend = RoboBackend()
+    start = time.perf_counter()
+    asyncio.run(backend.warmup())
+    assert time.perf_counter() - start < 60  # seconds, not minutes, even on a loaded 2-core box
+    return backend
+
+
+def plan(robo: RoboBackend, text: str, **kw):
+    return asyncio.run(robo.plan(PlanRequest(instruction=text, **kw)))
+
+
+def steps_text(goal: Goal) -> list[str]:
+    return [s.text for s in expand(goal)]
+
+
+def test_weights_stay_small() -> None:
+    assert (DEFAULT_DIR / WEIGHTS).stat().st_size < 60 * 1024 * 1024
+
+
+@pytest.mark.parametrize(("text", "goal"), [
+    ("Put a clean sponge on the counter.", Goal(TaskType.PICK_CLEAN_THEN_PLACE, "DishSponge", "CounterTop")),
+    ("Put a heated apple slice on the counter.",
+     Goal(TaskType.PICK_HEAT_THEN_PLACE, "Apple", "CounterTop", sliced=True)),
+    ("Put three pencils in the drawer.", Goal(TaskType.PICK_TWO_OBJ_AND_PLACE, "Pencil", "Drawer", count=3)),
+])
+def test_clear_instructions_get_the_canonical_plan(robo: RoboBackend, text: str, goal: Goal) -> None:
+    assert [s.text for s in plan(robo, text).steps] == steps_text(goal)
+
+
+@pytest.mark.parametrize("text", [
+    "put a clean sponge on the counter",
+    "Put a clean spnge on the countr.",
+    "Could you please put a clean sponge on the counter? Thank you!",
+    "PUT A CLEAN SPONGE ON THE COUNTER",
+])
+def test_noise_does_not_change_the_plan(robo: RoboBackend, text: str) -> None:
+    want = steps_text(Goal(TaskType.PICK_CLEAN_THEN_PLACE, "DishSponge", "CounterTop"))
+    assert [s.text for s in plan(robo, text).steps] == want
+
+
+@pytest.mark.parametrize("text", [
+    "Put the banana in the fridge.", "Water the cactus with the hose.", "asdfgh qwerty zxcv", "???",
+    "Put the teddy bear on the bed.", "Throw the newspaper and the watch in the trash, then turn on the floor lamp.",
+])
+def test_anything_gets_a_valid_plan_or_a_422(robo: RoboBackend, text: str) -> None:
+    try:
+        result = plan(robo, text)
+    except UnplannableInstruction as exc:
+        assert exc.status == 422
+        return
+    assert result.steps and validate(result.steps) is None
+
+
+def test_prefix_switches_to_the_stove(robo: RoboBackend) -> None:
+    result = plan(robo, "Heat an egg and put it on the counter.", prefix="The microwave is broken, use the stove.")
+    assert "Navigate StoveBurner" in [s.text for s in result.steps]
+
+
+def test_latency_is_tens_of_milliseconds(robo: RoboBackend) -> None:
+    times = []
+    for _ in range(9):
+        start = time.perf_counter()
+        plan(robo, "Put a chilled tomato in the microwave.")
+        times.append(time.perf_counter() - start)
+    assert sorted(times)[4] < 0.25  # p50; the bench (docs/planner_model.md) measures it properly
