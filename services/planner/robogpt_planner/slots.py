@@ -87,14 +87,24 @@ class SlotModel:
 
     def spell(self, text: str) -> str:
         """Words the training data never had, replaced by the closest word it had ("fridg" → "fridge")."""
-        known, by_initial = self._known_words
-        out = []
-        for word in re.findall(r"\w+|\W+", text):
-            if word.isalpha() and len(word) >= 4 and word not in known:
-                close = difflib.get_close_matches(word, by_initial.get(word[0], ()), n=1, cutoff=0.8)
-                word = close[0] if close else word
-            out.append(word)
-        return "".join(out)
+        known, _ = self._known_words
+        return "".join(
+            self._correct(w) if w.isalpha() and len(w) >= 4 and w not in known else w
+            for w in re.findall(r"\w+|\W+", text)
+        )
+
+    def _correct(self, word: str) -> str:
+        cache = self._corrections
+        if word not in cache:
+            if len(cache) > 20000:
+                cache.clear()
+            close = difflib.get_close_matches(word, self._known_words[1].get(word[0], ()), n=1, cutoff=0.8)
+            cache[word] = close[0] if close else word
+        return cache[word]
+
+    @cached_property
+    def _corrections(self) -> dict[str, str]:
+        return {}
 
     @cached_property
     def _known_words(self) -> tuple[frozenset[str], dict[str, list[str]]]:
