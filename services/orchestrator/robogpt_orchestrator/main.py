@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import secrets
+
 import httpx
 import redis.asyncio as aioredis
-from fastapi import FastAPI
+from fastapi import FastAPI, Request
+from fastapi.responses import JSONResponse
 
 from robogpt_shared.kit.app import create_service_app
 from robogpt_shared.kit.health import ReadinessCheck
@@ -52,7 +55,7 @@ def create_app(settings: OrchestratorSettings | None = None) -> FastAPI:
         await http.aclose()
         await redis.aclose()
 
-    return create_service_app(
+    app = create_service_app(
         name="orchestrator",
         version=__version__,
         settings=settings,
@@ -61,3 +64,26 @@ def create_app(settings: OrchestratorSettings | None = None) -> FastAPI:
         shutdown=shutdown,
         description="Episodes: plan, act subgoal by subgoal, re-plan, score with ALFRED's metrics.",
     )
+    if settings.api_token:
+        require_token(app, settings.api_token)
+    return app
+
+
+OPEN_PATHS = frozenset({"/livez", "/readyz"})
+
+
+def require_token(app: FastAPI, token: str) -> None:
+    """Every route but the health checks needs `Authorization: Bearer <token>` (or `X-API-Token`)."""
+    expected = token.encode()
+
+    @app.middleware("http")
+    async def check_token(request: Request, call_next):
+        if request.url.path not in OPEN_PATHS:
+            auth = request.headers.get("authorization", "")
+            given = auth[7:] if auth.lower().startswith("bearer ") else request.headers.get("x-api-token", "")
+            if not secrets.compare_digest(given.encode(), expected):
+                rid = request.headers.get("x-request-id")
+                return JSONResponse(status_code=401, headers={"WWW-Authenticate": "Bearer"}, content={"error": {
+                    "code": "unauthorized", "message": "a valid API token is required", "detail": None,
+                    "request_id": rid}})
+        return await call_next(request)

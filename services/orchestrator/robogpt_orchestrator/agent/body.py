@@ -87,8 +87,11 @@ class Body:
         result: StepResult = await self.simulator.step(self.sim_episode, action)
         self.last, self.observation, self.goal = result, result.observation, result.goal
         self.steps, self.failures = result.steps, result.failures
-        if not result.action_success and name == "MoveAhead":
-            self.nav.bumped.add(ahead)
+        if name == "MoveAhead":
+            if result.action_success:
+                self.nav.traversed.add(ahead)
+            else:
+                self.nav.bumped.add(ahead)
         if self.on_step is not None:
             await self.on_step(StepRecord(index=self.steps - 1, action=name, object_id=object_id or receptacle,
                                           success=result.action_success,

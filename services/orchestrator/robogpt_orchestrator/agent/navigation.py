@@ -76,6 +76,8 @@ class Navigator:
     min_reach: float = 0.3
     half_fov: float = 30.0
     bumped: set[tuple[int, int]] = field(default_factory=set)
+    traversed: set[tuple[int, int]] = field(default_factory=set)  # stood on: known reachable
+    unknown_cost: float = 1.4  # a move onto a point never stood on costs this much (known ways are preferred)
     blocked: set[tuple[int, int]] = field(default_factory=set)
     bounds: tuple[int, int, int, int] = (0, 0, 0, 0)  # i_min, i_max, j_min, j_max
 
@@ -106,9 +108,12 @@ class Navigator:
                 near_wall = np.any((xz - lo < self.wall_margin) | (hi - xz < self.wall_margin), axis=1)
             blocked = {(int(i), int(j)) for i, j in lattice[np.isfinite(d) | near_wall]}
         blocked.discard(here)
+        self.traversed.add(here)
         self.blocked = blocked
 
     def free(self, p: tuple[int, int]) -> bool:
+        if p in self.traversed:
+            return True
         i_lo, i_hi, j_lo, j_hi = self.bounds
         if not (i_lo <= p[0] <= i_hi and j_lo <= p[1] <= j_hi):
             return False
@@ -137,13 +142,15 @@ class Navigator:
             i, j, h = s
             di, dj = HEADINGS[h]
             nexts = [((i, j, (h + 1) % 4), "RotateRight"), ((i, j, (h - 1) % 4), "RotateLeft")]
-            if self.free((i + di, j + dj)):
-                nexts.append(((i + di, j + dj, h), "MoveAhead"))
+            ahead = (i + di, j + dj)
+            if self.free(ahead):
+                nexts.append(((*ahead, h), "MoveAhead"))
             for n, a in nexts:
-                if d + 1 < dist.get(n, 1 << 30):
-                    dist[n] = d + 1
+                cost = d + (self.unknown_cost if a == "MoveAhead" and (n[0], n[1]) not in self.traversed else 1)
+                if cost < dist.get(n, 1 << 30):
+                    dist[n] = cost
                     prev[n] = (s, a)
-                    heapq.heappush(heap, (d + 1, n))
+                    heapq.heappush(heap, (cost, n))
         return None
 
     def sees(self, targets: np.ndarray, *, reach: float | None = None, slack: float = 0.0):

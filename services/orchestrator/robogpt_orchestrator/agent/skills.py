@@ -53,11 +53,7 @@ class Skills:
         for _ in range(4):
             view = await b.map_view()
             points = b.target_points(view, sighting)
-            path = None
-            for reach, slack in ((0.9, 0.0), (None, 0.0), (None, 0.25)):  # close first: what's next is near
-                path = b.nav.plan(b.observation.pose, b.nav.sees(points, reach=reach, slack=slack))
-                if path is not None:
-                    break
+            path = self._path(view, points)
             if path is None:
                 return False
             bumped = False
@@ -81,6 +77,21 @@ class Skills:
                 if b.visible(sighting.object_type):
                     return True
         return False
+
+    def _path(self, view, points) -> list[str] | None:
+        """Close viewpoints first (what comes next is usually near), then farther, then a wider view;
+        when nothing is reachable, once more with the obstacle clearance cut to a cell."""
+        nav, pose = self.body.nav, self.body.observation.pose
+        for clearance in (nav.clearance, 0.05):
+            if clearance != nav.clearance:
+                saved, nav.clearance = nav.clearance, clearance
+                nav.update(view, pose)
+                nav.clearance = saved
+            for reach, slack in ((0.9, 0.0), (None, 0.0), (None, 0.25)):
+                path = nav.plan(pose, nav.sees(points, reach=reach, slack=slack))
+                if path is not None:
+                    return path
+        return None
 
     async def navigate(self, object_type: str) -> bool:
         b = self.body
