@@ -49,7 +49,7 @@ def test_plan_through_the_server_with_json_schema(client, fake):
     body = r.json()
     assert body["backend"] == "openai" and body["model"] == "fake-llama"
     assert [f"{s['action']} {s['object']}" for s in body["plan"]] == [s.text for s in HEAT_PLAN]
-    sent = fake.requests[-1]
+    sent = fake.bodies[-1]
     assert sent["response_format"]["type"] == "json_schema"
     assert sent["response_format"]["json_schema"]["schema"]["required"] == ["subgoals"]
     assert sent["temperature"] == 0.2 and sent["max_tokens"] == 300 and sent["model"] == "fake-llama"
@@ -70,7 +70,7 @@ def test_server_without_json_schema_falls_back_to_text(client, fake):
     r = post(client, HEAT)
     assert r.status_code == 200, r.text
     assert len(r.json()["plan"]) == len(HEAT_PLAN)
-    assert "response_format" not in fake.requests[-1]
+    assert "response_format" not in fake.bodies[-1]
 
 
 def test_unknown_object_is_a_clear_422(client):
