@@ -41,7 +41,7 @@ def build() -> list[dict]:
             continue
         p = traj["pddl_params"]
         parent, obj = p["parent_target"], p["object_target"]
-        if parent not in SWAPS or not obj:
+        if parent not in SWAPS or not obj or p["object_sliced"]:  # slicing is not in the instruction
             continue
         word, absent = SWAPS[parent]
         scene_types = set(onto.scene_object_types.get(str(traj["scene"]["scene_num"]), []))
