@@ -191,4 +191,8 @@ def _holds(r: SimObject, x: float, y: float, z: float) -> bool:
         return r.box.contains_xz(x, z) and max(lo[1], 0.03) <= y <= top  # not lying on the room's floor
     # floor furniture's height is nominal (a dining table is 0.7-1.0 m): allow more slack above it
     slack = 0.35 if r.fixed and r.box.lo[1] <= 0.01 else 0.12
-    return r.box.contains_xz(x, z, margin=0.08) and lo[1] - 0.05 <= y <= hi[1] + slack
+    if r.box.contains_xz(x, z, margin=0.08) and lo[1] - 0.05 <= y <= hi[1] + slack:
+        return True
+    # furniture and counters recorded by their top surface: an object resting at exactly that height
+    # is on it even past our nominal footprint (their real sizes vary)
+    return r.fixed and r.position[1] > 0.3 and abs(y - r.position[1]) < 0.02 and r.box.contains_xz(x, z, margin=0.35)
