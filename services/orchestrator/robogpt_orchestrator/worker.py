@@ -22,6 +22,8 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import redis.asyncio as aioredis
+from redis.exceptions import ConnectionError as RedisConnectionError
+from redis.exceptions import TimeoutError as RedisTimeoutError
 
 from robogpt_shared.contracts.episode import EpisodeFailure, EpisodeNotFound, EpisodeState, EpisodeStatus, StepRecord
 from robogpt_shared.kit.errors import ServiceError
@@ -189,6 +191,8 @@ class Worker:
             return  # the owning attempt acks
         except Cancelled:
             await ctx.event("status", {"status": "cancelled"})
+        except (RedisConnectionError, RedisTimeoutError):
+            raise  # Redis went away: the entry stays pending and is reclaimed once it is back, never failed
         except Exception as exc:  # a runner bug or a downstream failure: the episode fails clearly
             code = exc.code if isinstance(exc, ServiceError) else "runner_error"
             message = exc.message if isinstance(exc, ServiceError) else f"{type(exc).__name__}: {exc}"

@@ -6,6 +6,8 @@ import asyncio
 import logging
 
 import redis.asyncio as aioredis
+from redis.exceptions import ConnectionError as RedisConnectionError
+from redis.exceptions import TimeoutError as RedisTimeoutError
 
 from robogpt_shared.store import EpisodeStore
 from robogpt_orchestrator.agent.downstream import Downstream, http_downstream
@@ -28,20 +30,28 @@ def build_runner(settings: OrchestratorSettings) -> tuple[AgentRunner, Downstrea
 
 
 async def run_worker(stop: asyncio.Event, *, consumer: str = "", claim_idle_ms: int = 30_000,
-                     heartbeat_s: float = 5.0, settings: OrchestratorSettings | None = None) -> None:
+                     heartbeat_s: float = 5.0, settings: OrchestratorSettings | None = None,
+                     runner=None) -> None:
     settings = settings or OrchestratorSettings()
     redis = aioredis.Redis.from_url(settings.redis_url)
     store = EpisodeStore(redis, prefix=settings.redis_prefix, ttl_s=settings.episode_ttl_s)
-    runner, downstream = build_runner(settings)
+    downstream = None
+    if runner is None:
+        runner, downstream = build_runner(settings)
     worker = Worker(store, runner, WorkerConfig(consumer=consumer, claim_idle_ms=claim_idle_ms,
                                                 heartbeat_s=heartbeat_s))
+    await _resilient(worker, stop, redis, downstream)
+
+
+async def _resilient(worker: Worker, stop: asyncio.Event, redis, downstream) -> None:
     try:
         while not stop.is_set():
             try:
                 await worker.run_forever(stop)
-            except (ConnectionError, OSError, aioredis.ConnectionError) as exc:  # Redis restarted: wait, resume
+            except (OSError, RedisConnectionError, RedisTimeoutError) as exc:  # Redis restarted: wait, resume
                 log.warning("redis unavailable, retrying", extra={"fields": {"error": str(exc)[:200]}})
                 await asyncio.sleep(1.0)
     finally:
-        await downstream.aclose()
+        if downstream is not None:
+            await downstream.aclose()
         await redis.aclose()
