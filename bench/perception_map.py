@@ -103,7 +103,7 @@ def main() -> None:
     print(line("frame decode (PNG + float32)", decode_ms))
     print(line("state codec (zstd packbits, r+w)", codec_ms))
     print(line("per-frame total (sum of medians)", [statistics.median(update_ms) + statistics.median(decode_ms)
-                                                    + statistics.median(codec_ms)], TARGET_MS))
+                                                    + statistics.median(codec_ms)]))
     if not args.no_learned:
         learned_ms = time_learned(requests)
         if learned_ms:
