@@ -107,3 +107,13 @@ async def test_a_downstream_service_down_fails_the_episode_with_its_reason(env):
     assert final.status is EpisodeStatus.FAILED
     assert final.failure.code in {"upstream_unreachable", "unavailable", "upstream_error", "timeout"}, final.failure
     await downstream.aclose()
+
+
+async def test_an_instruction_the_planner_rejects_fails_the_episode_with_the_planners_code(env, factory):
+    store, service = env
+    state, _ = await service.create(CreateEpisodeRequest(instruction="hello", task=AlfredTask(trajectory=_traj_id()),
+                                                         options=EpisodeOptions(planner_backend="template")), None)
+    await Worker(store, AgentRunner(factory.bundle), WorkerConfig(consumer="t", block_ms=50)).run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.FAILED and final.failure.code == "unplannable_instruction"
+    assert final.metrics is None and final.plan == []

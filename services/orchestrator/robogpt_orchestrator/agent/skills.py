@@ -80,13 +80,15 @@ class Skills:
 
     def _path(self, view, points) -> list[str] | None:
         """Close viewpoints first (what comes next is usually near), then farther, then a wider view;
-        when nothing is reachable, once more with the obstacle clearance cut to a cell."""
+        when nothing is reachable, once more with the clearances cut (a cell from obstacles, 0.25 m
+        from the walls); the next map refresh restores them."""
         nav, pose = self.body.nav, self.body.observation.pose
-        for clearance in (nav.clearance, 0.05):
-            if clearance != nav.clearance:
-                saved, nav.clearance = nav.clearance, clearance
+        for relaxed in (False, True):
+            if relaxed:  # a cell of clearance, a thinner wall margin
+                saved = nav.clearance, nav.wall_margin
+                nav.clearance, nav.wall_margin = 0.05, 0.25
                 nav.update(view, pose)
-                nav.clearance = saved
+                nav.clearance, nav.wall_margin = saved
             for reach, slack in ((0.9, 0.0), (None, 0.0), (None, 0.25)):
                 path = nav.plan(pose, nav.sees(points, reach=reach, slack=slack))
                 if path is not None:
