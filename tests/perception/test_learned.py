@@ -122,3 +122,17 @@ def test_a_tiny_training_run_writes_loadable_weights(tmp_path):
     labels, d = model.predict(seg, depth, torch.zeros((1, 300, 300, 3), dtype=torch.uint8), (300, 300), [30.0], [1.576])
     assert labels.shape == d.shape == (1, 300, 300)
 
+
+
+def test_perception_eval_command_prints_json():
+    from typer.testing import CliRunner
+
+    from robogpt_perception.learned.cli import app
+
+    result = CliRunner().invoke(app, ["eval", "--json", "--max-worlds", "2", "--views", "1"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output[result.output.index("{"):])
+    assert report["frames"] == 2 and 0 < report["pixel_accuracy"] <= 1
+    assert report["per_class_iou"]["background"] > 0.5 and report["depth_abs_rel"] > 0
+    table = CliRunner().invoke(app, ["eval", "--max-worlds", "1", "--views", "1"])
+    assert table.exit_code == 0 and "mIoU" in table.output

@@ -16,6 +16,11 @@ import typer
 app = typer.Typer(help="Perception: the learned backend's networks.", no_args_is_help=True)
 
 
+@app.callback()
+def perception() -> None:
+    """Perception: the learned backend's networks (a group even with one command)."""
+
+
 def train_perception(
     out: Path = typer.Option(None, help="weights folder (default: the package's learned/weights)"),
     epochs: int = typer.Option(10, min=1),
