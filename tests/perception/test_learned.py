@@ -125,9 +125,8 @@ def test_a_tiny_training_run_writes_loadable_weights(tmp_path):
 
 
 def test_perception_eval_command_prints_json():
-    from typer.testing import CliRunner
-
     from robogpt_perception.learned.cli import app
+    from typer.testing import CliRunner
 
     result = CliRunner().invoke(app, ["eval", "--json", "--max-worlds", "2", "--views", "1"])
     assert result.exit_code == 0, result.output

@@ -43,7 +43,7 @@ class TrainConfig:
     max_worlds: int | None = None
 
 
-def balanced_weights(labels: np.ndarray, n_classes: int, cap: float = 10.0):  # noqa: ANN201 - a torch tensor
+def balanced_weights(labels: np.ndarray, n_classes: int, cap: float = 10.0):
     """Cross-entropy class weights sqrt(median frequency / frequency), in [1/cap, cap]: small
     objects (a few pixels each) are not drowned by the room and the furniture."""
     import torch
