@@ -27,6 +27,7 @@ def episodes(
     ablation: Annotated[str, typer.Option(help="comma-separated: full,no-roboplanner,no-replan,gt-perception,"
                                                "learned-perception")] = "full",
     limit: Annotated[int | None, typer.Option(min=1, help="first K items only")] = None,
+    every: Annotated[int, typer.Option(min=1, help="every N-th item only (an even sample of a sorted split)")] = 1,
     out: Annotated[Path, typer.Option(help="results folder (results.jsonl, table.md, table.json, table.png); "
                                            "a rerun resumes")] = Path("eval-out"),
     as_json: Annotated[bool, typer.Option("--json", help="print the JSON summary only")] = False,
@@ -42,7 +43,7 @@ def episodes(
         raise typer.BadParameter(f"unknown ablation(s) {unknown}; known: {list(ABLATIONS)}")
     if not paths and not split:
         raise typer.BadParameter("give PATH... or --split")
-    items = list(load_items(paths or [], split))
+    items = list(load_items(paths or [], split))[::every]
     if limit:
         items = items[:limit]
     redis = EmbeddedRedis(data_dir=out / "redis", appendonly=False).start()
