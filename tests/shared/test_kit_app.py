@@ -159,3 +159,9 @@ def test_oversized_body_answer_carries_the_request_id():
         r = c.post("/echo", json={"text": "x" * 200}, headers={"X-Request-ID": "big-1"})
     assert r.status_code == 413 and r.headers["X-Request-ID"] == "big-1"
     assert r.json()["error"]["request_id"] == "big-1"
+
+
+def test_an_error_code_belongs_to_one_class():
+    with pytest.raises(TypeError, match="taken by"):
+        class AnotherTeapot(InvalidInput):
+            code = "test_teapot"

@@ -14,6 +14,7 @@ from typing import Any, Literal
 from pydantic import Field
 
 from robogpt_shared.contracts.base import Contract
+from robogpt_shared.contracts.episode import EpisodeNotFound  # one class for the one code
 from robogpt_shared.geometry import Pose
 from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound, PayloadTooLarge
 
@@ -47,10 +48,6 @@ class UnknownScene(NotFound):
 
 class UnknownTrajectory(NotFound):
     code = "unknown_trajectory"
-
-
-class EpisodeNotFound(NotFound):
-    code = "episode_not_found"
 
 
 class CorruptTrajectory(InvalidInput):

@@ -28,7 +28,9 @@ class ServiceError(Exception):
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         if "code" in cls.__dict__:
-            _REGISTRY.setdefault(cls.code, cls)
+            known = _REGISTRY.setdefault(cls.code, cls)
+            if known is not cls:
+                raise TypeError(f"error code {cls.code!r} is taken by {known.__module__}.{known.__qualname__}")
 
     def envelope(self, request_id: str | None) -> dict[str, Any]:
         return {
