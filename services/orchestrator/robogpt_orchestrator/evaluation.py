@@ -109,6 +109,11 @@ async def _run(item: Item, ablation: str) -> dict[str, Any]:
 
 
 # ---- the driver ------------------------------------------------------------------------------------
+def canonical(ablation: str) -> str:
+    """The first ablation with the same options (gt-perception is full's setting): run once, shown twice."""
+    return next(name for name, opts in ABLATIONS.items() if opts == ABLATIONS[ablation])
+
+
 def done_keys(results: Path) -> set[tuple[str, str]]:
     if not results.exists():
         return set()
@@ -120,7 +125,8 @@ def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int,
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.jsonl"
     done = done_keys(results)
-    todo = [(it, ab) for ab in ablations for it in items if (ab, it.key) not in done]
+    runs = list(dict.fromkeys(canonical(ab) for ab in ablations))
+    todo = [(it, ab) for ab in runs for it in items if (ab, it.key) not in done]
     if progress is not None:
         progress(0, len(todo))
     if not todo:
@@ -139,7 +145,7 @@ def table(results: Path, ablations: list[str], keys: set[str] | None = None) -> 
     rows = [json.loads(line) for line in results.read_text().splitlines() if line.strip()] if results.exists() else []
     out: dict[str, dict[str, Any]] = {}
     for ab in ablations:
-        mine = [r for r in rows if r["ablation"] == ab and (keys is None or r["key"] in keys)]
+        mine = [r for r in rows if r["ablation"] == canonical(ab) and (keys is None or r["key"] in keys)]
         metrics = [EpisodeMetrics.model_validate(r["metrics"]) if r.get("metrics") else
                    EpisodeMetrics(success=False, goal_conditions_met=0, goal_conditions_total=1, steps=0)
                    for r in mine]
