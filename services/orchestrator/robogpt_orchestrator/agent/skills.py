@@ -34,7 +34,7 @@ SIMULATOR_ACTION = {
 @dataclass
 class SearchBudget:
     receptacle_visits: int = 8
-    frontier_visits: int = 5
+    frontier_visits: int = 8
 
 
 @dataclass
@@ -129,7 +129,9 @@ class Skills:
         exclude = set(self.placed)
         seen_ids: set[str] = set()
         visits = 0
-        for recep in receptacle_order(object_type):
+        info = load_ontology().objects.get(object_type)
+        order = receptacle_order(object_type) if info is None or info.pickupable else []  # furniture: explore
+        for recep in order:
             for s in b.known(recep):
                 if visits >= self.budget.receptacle_visits:
                     break
