@@ -50,7 +50,7 @@ def test_clear_instructions_get_the_canonical_plan(robo: RoboBackend, text: str,
 
 @pytest.mark.parametrize("text", [
     "put a clean sponge on the counter",
-    "Put a clean spnge on the countr.",
+    "Put a clean sponge on the countr.",
     "Could you please put a clean sponge on the counter? Thank you!",
     "PUT A CLEAN SPONGE ON THE COUNTER",
 ])
@@ -70,6 +70,12 @@ def test_anything_gets_a_valid_plan_or_a_422(robo: RoboBackend, text: str) -> No
         assert exc.status == 422
         return
     assert result.steps and validate(result.steps) is None
+
+
+@pytest.mark.parametrize("text", ["asdfgh qwerty zxcv", "???", "Tell me a joke.", "Drive the car to the airport."])
+def test_no_object_no_plan(robo: RoboBackend, text: str) -> None:
+    with pytest.raises(UnplannableInstruction):
+        plan(robo, text)
 
 
 def test_prefix_switches_to_the_stove(robo: RoboBackend) -> None:

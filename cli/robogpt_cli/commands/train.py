@@ -26,7 +26,7 @@ def planner(
     seed: Annotated[int, typer.Option()] = 0,
     epochs: Annotated[int, typer.Option()] = 4,
     batch_size: Annotated[int, typer.Option()] = 64,
-    lr: Annotated[float, typer.Option()] = 1e-3,
+    lr: Annotated[float, typer.Option()] = 2e-3,
     threads: Annotated[int, typer.Option(help="torch threads (1 is fastest on a shared 2-core box)")] = 1,
     max_steps: Annotated[int, typer.Option(help="stop after this many steps (0 = all epochs)")] = 0,
     resume: Annotated[bool, typer.Option(help="continue from the checkpoint in --work")] = True,

@@ -4,17 +4,21 @@ The weights (`weights/planner.safetensors` + `planner.json`) load in the backgro
 until then `is_ready()` is False (so /readyz is 503), and a request gets `BackendUnavailable`
 (503). Missing or mismatched weights keep the backend unavailable with a message saying how to
 train them. Decoding is constrained (model/decode.py) and every plan passes the symbolic validator;
-an instruction the model cannot read with confidence, or whose best readings break a rule, gets
-`UnplannableInstruction` (422), never an invalid step.
+an instruction that names no known object (typos allowed), that the model reads only as a pure
+guess, or whose best readings break a rule, gets `UnplannableInstruction` (422), never an
+invalid step.
 """
 
 from __future__ import annotations
 
 import asyncio
+import difflib
 import hashlib
 import math
+import re
 import threading
 from collections.abc import Sequence
+from functools import cache
 from pathlib import Path
 
 from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest, UnplannableInstruction
@@ -23,8 +27,34 @@ from robogpt_shared.kit.errors import ServiceError
 from robogpt_planner.backends.base import BackendPlan, plan_each
 from robogpt_planner.phrases import subgoals
 
-# below this mean log-probability per decoded goal the reading is a guess: answer 422
-MIN_GOAL_LOG_PROB = math.log(0.02)
+# below this mean log-probability per decoded goal the reading is a pure guess: answer 422
+MIN_GOAL_LOG_PROB = math.log(1e-4)
+_WORD = re.compile(r"[a-z]+")
+
+
+@cache
+def _name_words() -> frozenset[str]:
+    """Every word of every name the ontology types go by ("sponge", "counter", "fridge", ...)."""
+    from robogpt_shared.ontology import load_ontology
+
+    from robogpt_planner.dataset.names import names, plain_name
+
+    words = set()
+    for t in load_ontology().objects:
+        for n in (*names(t), plain_name(t)):
+            words |= {w for w in _WORD.findall(n.lower()) if len(w) >= 3}
+    return frozenset(words - {"the", "and", "with", "set", "off", "top"})
+
+
+def mentions_an_object(text: str) -> bool:
+    """Whether the text names some household object, allowing a typo ("spnge", "countr")."""
+    vocab = _name_words()
+    for w in _WORD.findall(text.lower()):
+        if len(w) < 3:
+            continue
+        if w in vocab or w.rstrip("s") in vocab or (len(w) >= 4 and difflib.get_close_matches(w, vocab, n=1, cutoff=0.8)):
+            return True
+    return False
 
 
 def model_input(request: PlanRequest) -> tuple[str, list[str] | None]:
@@ -93,6 +123,8 @@ class RoboBackend:
         if self._model is None:
             raise BackendUnavailable(self.not_ready_reason() or "not ready")
         text, steps = model_input(request)
+        if not mentions_an_object(" ".join([text, *(steps or ())])):
+            raise UnplannableInstruction("the instruction names no object the robot knows")
         pred = await asyncio.to_thread(self._predict, text, steps)
         if pred.log_prob / max(1, len(pred.goals)) < MIN_GOAL_LOG_PROB:
             raise UnplannableInstruction(

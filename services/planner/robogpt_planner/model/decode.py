@@ -38,6 +38,7 @@ from robogpt_shared.plan import Goal, PlanError, TaskType, expand, expand_all
 T = TaskType
 TOP_OBJECTS = 8
 TOP_TASKS = 3
+JOINT_TASKS = False  # pick the task by task + slot score, not by task score alone
 
 
 class NoValidPlan(ValueError):
@@ -176,11 +177,11 @@ def decode(net: PlannerNet, states: np.ndarray) -> Decoded:
         logits = net(memory, pad, torch.tensor([rows]), table)
         lp = {s: torch.log_softmax(logits[s][0, t], -1).numpy() for s in SLOTS}
         order = [int(i) for i in np.argsort(-lp["task"])]
-        chosen = None
+        chosen, candidates = None, []
         for i in order[: TOP_TASKS + 1]:
             name = TASKS[i]
             if name == END:
-                if goals:
+                if goals and not candidates:
                     chosen = "end"
                     break
                 continue
@@ -188,8 +189,11 @@ def decode(net: PlannerNet, states: np.ndarray) -> Decoded:
                 continue
             found = choose_goal(TaskType(name), lp)
             if found is not None:
-                chosen = (float(lp["task"][i]) + found[0], found[1], found[2])
-                break
+                candidates.append((float(lp["task"][i]) + found[0], found[1], found[2]))
+                if not JOINT_TASKS:
+                    break
+        if chosen is None and candidates:
+            chosen = max(candidates, key=lambda c: c[0])
         if chosen is None:
             if goals:
                 break

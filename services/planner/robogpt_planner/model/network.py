@@ -51,11 +51,11 @@ class DecoderLayer(nn.Module):
 @dataclass(frozen=True)
 class NetConfig:
     d_model: int = 256
-    n_heads: int = 4
-    n_layers: int = 2
+    n_heads: int = 8
+    n_layers: int = 4
     d_ff: int = 768
     dropout: float = 0.1
-    d_kv: int = 128  # width of the instruction's keys/values: the cost per input token
+    d_kv: int = 256  # width of the instruction's keys/values: the cost per input token
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -86,6 +86,8 @@ class PlannerNet(nn.Module):
         self.norm = nn.LayerNorm(d)
         self.heads = nn.ModuleDict({s: nn.Linear(d, d if s in TYPE_SLOTS else sizes[s]) for s in SLOTS})
         self.type_bias = nn.Parameter(torch.zeros(len(TYPE_SLOTS), n_types))
+        # a plain classifier beside the name-similarity score: it learns fast what the names cannot say
+        self.type_linear = nn.ModuleDict({s: nn.Linear(d, n_types) for s in TYPE_SLOTS})
 
     def type_table(self) -> Tensor:
         return self.type_proj(self.type_names) + self.type_delta.weight
@@ -130,7 +132,7 @@ class PlannerNet(nn.Module):
             y = self.heads[s](h)
             if s in TYPE_SLOTS:
                 k = TYPE_SLOTS.index(s)
-                y = y @ table.t() / table.shape[1] ** 0.5 + self.type_bias[k]
+                y = y @ table.t() / table.shape[1] ** 0.5 + self.type_bias[k] + self.type_linear[s](h)
                 y = y.masked_fill(self.static_mask[k] == 0, NEG)
             out[s] = y
         return out

@@ -31,9 +31,9 @@ CHECKPOINT = "checkpoint.pt"
 @dataclass(frozen=True)
 class TrainConfig:
     seed: int = 0
-    epochs: int = 6
+    epochs: int = 4
     batch_size: int = 64
-    lr: float = 1e-3
+    lr: float = 2e-3
     weight_decay: float = 0.01
     warmup_steps: int = 300
     threads: int = 2
