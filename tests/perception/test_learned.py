@@ -20,7 +20,7 @@ from robogpt_perception.settings import PerceptionSettings
 from robogpt_shared import geometry as g
 from robogpt_shared.contracts.perception import FrameRequest
 
-# the committed weights give 0.980 pixel accuracy and 0.32 abs-rel on these 8 held-out frames
+# the committed weights give 0.985 pixel accuracy and 0.30 abs-rel on these 8 held-out frames
 ACCURACY_FLOOR = 0.9
 ABS_REL_CEILING = 0.45
 

@@ -5,7 +5,8 @@ upsampled to the frame. Weights live in `weights/` as safetensors (float16), bes
 The depth network also sees the camera's ray geometry, which the robot knows from its pose: per
 pixel, the vertical component of the ray and the log of the planar depth at which the ray would
 meet the floor (`ray_prior`, from robogpt_shared.geometry). It predicts log-depth as a residual
-over that floor prior, so it only has to learn where and by how much the scene is not floor.
+over that floor prior capped at 3 m (rays above the horizon start from 3 m), so it only has to
+learn where and by how much the scene is not floor.
 """
 
 from __future__ import annotations
@@ -72,6 +73,8 @@ def normalise(rgb: torch.Tensor) -> torch.Tensor:
 
 
 PRIOR_CHANNELS = 2
+BASE_CAP = 3.0
+PRIOR_KIND = "floor, residual base capped at 3 m"
 
 
 @cache
@@ -97,8 +100,9 @@ def depth_input(x: torch.Tensor, prior: torch.Tensor) -> torch.Tensor:
 
 
 def log_depth_of(net_out: torch.Tensor, prior: torch.Tensor) -> torch.Tensor:
-    """(N, 1, h, w) net output -> (N, h, w) log-depth: the residual over the (resized) floor prior."""
-    base = prior[:, 1:]
+    """(N, 1, h, w) net output -> (N, h, w) log-depth: the residual over the (resized) floor prior,
+    capped at BASE_CAP metres so rays that miss the floor start from a room-sized guess."""
+    base = prior[:, 1:].clamp(max=math.log(BASE_CAP))
     if base.shape[-2:] != net_out.shape[-2:]:
         base = F.interpolate(base, size=net_out.shape[-2:], mode="area")
     return (base + net_out)[:, 0]
@@ -117,7 +121,7 @@ def save(seg: TinyUNet, depth: TinyUNet, out_dir: Path, card: dict) -> None:
                  if v.dtype.is_floating_point}
         save_file(state, str(out_dir / f"{name}.safetensors"))
     (out_dir / "card.json").write_text(json.dumps({**card, "classes": list(classes()), "widths": list(WIDTHS),
-                                                   "input_side": INPUT_SIDE, "depth_prior": "floor"},
+                                                   "input_side": INPUT_SIDE, "depth_prior": PRIOR_KIND},
                                                   indent=2) + "\n")
 
 
@@ -128,8 +132,9 @@ def load(weights_dir: Path | None = None) -> tuple[TinyUNet, TinyUNet, dict]:
     card = json.loads((weights_dir / "card.json").read_text())
     if tuple(card["classes"]) != classes():
         raise ValueError("the weights were trained for another class list (the ontology changed): retrain")
-    if card.get("depth_prior") != "floor":
-        raise ValueError("the weights predate the depth network's floor prior: retrain")
+    if card.get("depth_prior") != PRIOR_KIND:
+        raise ValueError(f"the weights were trained with depth prior {card.get('depth_prior')!r}, "
+                         f"not {PRIOR_KIND!r}: retrain")
     nets = []
     for name, out, cin in (("segmentation", len(classes()), 3), ("depth", 1, 3 + PRIOR_CHANNELS)):
         net = TinyUNet(out, tuple(card["widths"]), cin)
