@@ -9,8 +9,9 @@ RUN pip install ${TORCH_PIP_ARGS} torch==2.13.0
 COPY shared/ shared/
 COPY services/ services/
 COPY data/ data/
-RUN pip install ./shared ./services/planner ./services/perception ./services/replan \
-        ./services/simulator ./services/orchestrator
+COPY cli/ cli/
+RUN pip install ./shared "./services/planner[ml]" ./services/perception ./services/replan \
+        ./services/simulator ./services/orchestrator ./cli
 RUN useradd --create-home robogpt
 USER robogpt
 
@@ -33,3 +34,6 @@ CMD ["python", "-m", "robogpt_shared.kit.serve", "simulator"]
 FROM base AS orchestrator
 EXPOSE 8000
 CMD ["python", "-m", "robogpt_shared.kit.serve", "orchestrator"]
+
+FROM base AS worker
+CMD ["robogpt", "worker"]

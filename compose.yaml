@@ -1,5 +1,5 @@
 # The RoboGPT stack on Docker: `docker compose up --build`, then http://localhost:8000.
-# Scale episode workers later with `docker compose up --scale worker=N`.
+# Scale episode workers with `docker compose up --scale worker=N`.
 # tests/integration/test_compose.py checks this file against the compose spec and against what
 # `robogpt up` starts (cli/robogpt_cli/stack.py): same services, ports and environment.
 name: robogpt
@@ -80,6 +80,19 @@ services:
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/readyz')"]
+
+  # Episode workers: as many as you like (`docker compose up --scale worker=N`); configured as the
+  # orchestrator is, less its host and port.
+  worker:
+    build: { context: ., target: worker }
+    environment:
+      ORCHESTRATOR_REDIS_URL: redis://redis:6379/0
+      ORCHESTRATOR_PLANNER_URL: http://planner:8001
+      ORCHESTRATOR_PERCEPTION_URL: http://perception:8002
+      ORCHESTRATOR_REPLAN_URL: http://replan:8003
+      ORCHESTRATOR_SIMULATOR_URL: http://simulator:8004
+    depends_on:
+      orchestrator: { condition: service_healthy }
 
 volumes:
   redis-data:

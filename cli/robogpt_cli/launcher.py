@@ -19,7 +19,7 @@ from pathlib import Path
 
 import httpx
 
-from robogpt_cli.stack import SERVICES, service_env
+from robogpt_cli.stack import SERVICES, service_env, worker_env
 from robogpt_shared.redis_server import EmbeddedRedis, free_port
 
 STATE_FILE = "stack.json"
@@ -59,7 +59,7 @@ class StackState:
         )
 
     def urls(self) -> dict[str, str]:
-        return {p.name: p.url for p in self.processes if p.name != "redis"}
+        return {p.name: p.url for p in self.processes if p.url.startswith("http")}
 
 
 class StackError(RuntimeError):
@@ -123,6 +123,7 @@ def start_stack(
     base_port: int | None = None,
     timeout: float = 60.0,
     extra_env: dict[str, str] | None = None,
+    workers: int = 1,
     on_ready: Callable[[str, float], None] | None = None,
 ) -> StackState:
     """Start everything and wait until each `/readyz` passes; on failure stop what was started."""
@@ -153,7 +154,7 @@ def start_stack(
                 )
             state.processes.append(ProcessInfo(spec.name, proc.pid, f"http://127.0.0.1:{ports[spec.name]}", str(log_path)))
         state.save(home)
-        pending = {p.name: p for p in state.processes if p.name != "redis"}
+        pending = {p.name: p for p in state.processes if p.url.startswith("http")}
         deadline = time.monotonic() + timeout
         while pending:
             for name, info in list(pending.items()):
@@ -168,6 +169,17 @@ def start_stack(
                 raise StackError(f"not ready after {timeout:.0f}s: {', '.join(sorted(pending))} (see {home / 'logs'})")
             if pending:
                 time.sleep(0.2)
+        for i in range(workers):  # episode workers: started once the services they call are ready
+            env = {**os.environ, **worker_env(hosts=hosts, ports=ports, redis_url=state.redis_url), **(extra_env or {})}
+            log_path = home / "logs" / f"worker-{i}.log"
+            with open(log_path, "ab") as log:
+                proc = subprocess.Popen(
+                    [sys.executable, "-m", "robogpt_cli.main", "worker", "--consumer", f"local-{i}"],
+                    stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
+                    start_new_session=True,
+                )
+            state.processes.append(ProcessInfo(f"worker-{i}", proc.pid, "", str(log_path)))
+        state.save(home)
     except BaseException:
         stop_stack(home, state)
         raise
@@ -180,7 +192,8 @@ def stop_stack(home: Path, state: StackState | None = None) -> list[str]:
     if state is None:
         return []
     stopped = []
-    for info in sorted(state.processes, key=lambda p: p.name == "redis"):
+    # workers first (they call the services), services next, Redis last
+    for info in sorted(state.processes, key=lambda p: (p.name == "redis", not p.name.startswith("worker"))):
         if pid_alive(info.pid):
             stop_process_group(info.pid)
             stopped.append(info.name)

@@ -28,6 +28,7 @@ SERVICES: tuple[ServiceSpec, ...] = (
     ),
 )
 BY_NAME = {s.name: s for s in SERVICES}
+WORKER_OF = BY_NAME["orchestrator"]  # a worker is configured exactly as the orchestrator, less host/port
 
 
 def service_env(spec: ServiceSpec, *, hosts: dict[str, str], ports: dict[str, int], redis_url: str) -> dict[str, str]:
@@ -37,4 +38,12 @@ def service_env(spec: ServiceSpec, *, hosts: dict[str, str], ports: dict[str, in
         env[f"{spec.env_prefix}REDIS_URL"] = redis_url
     for dep in spec.depends_on:
         env[f"{spec.env_prefix}{dep.upper()}_URL"] = f"http://{hosts[dep]}:{ports[dep]}"
+    return env
+
+
+def worker_env(*, hosts: dict[str, str], ports: dict[str, int], redis_url: str) -> dict[str, str]:
+    """The environment an episode worker (`robogpt worker`) is started with."""
+    env = service_env(WORKER_OF, hosts=hosts, ports=ports, redis_url=redis_url)
+    for key in ("HOST", "PORT"):
+        env.pop(f"{WORKER_OF.env_prefix}{key}")
     return env

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from robogpt_cli.stack import SERVICES, service_env
+from robogpt_cli.stack import SERVICES, service_env, worker_env
 
 ROOT = Path(__file__).resolve().parents[2]
 COMPOSE = yaml.safe_load((ROOT / "compose.yaml").read_text())
@@ -27,7 +27,17 @@ def test_validates_against_the_compose_spec():
 
 
 def test_same_services_as_the_launcher():
-    assert set(COMPOSE["services"]) == {"redis"} | {s.name for s in SERVICES}
+    assert set(COMPOSE["services"]) == {"redis", "worker"} | {s.name for s in SERVICES}
+
+
+def test_worker_runs_as_the_launcher_runs_it():
+    worker = COMPOSE["services"]["worker"]
+    env = {k: str(v) for k, v in worker["environment"].items()}
+    assert env == worker_env(hosts=DOCKER_HOSTS, ports=DEFAULT_PORTS, redis_url="redis://redis:6379/0")
+    assert worker["build"]["target"] == "worker" and "ports" not in worker
+    assert worker["depends_on"] == {"orchestrator": {"condition": "service_healthy"}}
+    stage = (ROOT / "Dockerfile").read_text().split("FROM base AS worker\n", 1)[1]
+    assert 'CMD ["robogpt", "worker"]' in stage
 
 
 @pytest.mark.parametrize("spec", SERVICES, ids=lambda s: s.name)

@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 
 from robogpt_cli.main import app
 
-COMMANDS = ["up", "down", "status", "demo", "plan", "replan", "sim"]
+COMMANDS = ["up", "down", "status", "demo", "worker", "eval", "plan", "replan", "sim", "perception", "data", "train"]
 
 
 def test_top_level_lists_every_command():
@@ -27,3 +27,13 @@ def test_status_without_a_stack_exits_1(tmp_path, monkeypatch):
     monkeypatch.setenv("ROBOGPT_HOME", str(tmp_path))
     result = CliRunner().invoke(app, ["status", "--json"])
     assert result.exit_code == 1 and '"running": false' in result.output
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["eval", "episodes"], ["plan", "eval"], ["replan", "eval"], ["sim", "replay"], ["perception", "eval"],
+     ["data", "build"], ["train", "planner"], ["train", "perception"]],
+)
+def test_issue_commands_exist(argv):
+    result = CliRunner().invoke(app, [*argv, "--help"])
+    assert result.exit_code == 0, result.output

@@ -15,6 +15,8 @@ from tests.integration.stack import Stack, run_cli, start
 
 pytestmark = pytest.mark.integration
 TASK = {"kind": "alfred", "trajectory": "valid_seen/pick_and_place_simple-Mug-None-SinkBasin-1/trial_T1"}
+REAL_TASK = {"kind": "alfred",
+             "trajectory": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"}
 
 
 def test_orchestrator_is_ready_and_sees_every_service(stack: Stack):
@@ -73,7 +75,8 @@ def test_status_reports_each_service(stack: Stack):
     result = stack.run_cli("status", "--json")
     report = json.loads(result.stdout)
     assert result.returncode == 0 and report["all_ready"]
-    assert set(report["services"]) == {"redis", "planner", "perception", "replan", "simulator", "orchestrator"}
+    assert set(report["services"]) == {"redis", "planner", "perception", "replan", "simulator", "orchestrator",
+                                       "worker-0"}
 
 
 def test_restart_keeps_episodes_and_down_leaves_no_process(tmp_path):
@@ -96,3 +99,24 @@ def test_restart_keeps_episodes_and_down_leaves_no_process(tmp_path):
         assert got.status_code == 200 and got.json()["instruction"] == "keep me"
     finally:
         run_cli(tmp_path, "down", timeout=60)
+
+
+def test_the_stacks_worker_runs_a_real_episode_to_the_end(stack: Stack):
+    """A valid_seen task posted to the orchestrator: planned, acted out and scored by the stack's worker."""
+    import time
+
+    body = {"instruction": "Put the soap bottle in the cabinet under the sink.", "task": REAL_TASK}
+    with httpx.Client(base_url=stack.orchestrator, timeout=30) as http:
+        eid = http.post("/episodes", json=body).json()["episode_id"]
+        deadline = time.monotonic() + 300
+        while (got := http.get(f"/episodes/{eid}").json())["status"] in ("queued", "running"):
+            assert time.monotonic() < deadline, f"episode still {got['status']} after 300 s"
+            time.sleep(1)
+        events = http.get(f"/episodes/{eid}/events", timeout=30).text
+    assert got["status"] == "succeeded", got["failure"]
+    assert got["plan"][:2] == [{"action": "Navigate", "object": "SoapBottle"},
+                               {"action": "Pickup", "object": "SoapBottle"}]
+    m = got["metrics"]
+    assert m["success"] and m["goal_conditions_met"] == m["goal_conditions_total"] > 0
+    assert 0 < m["steps"] <= 1000 and m["expert_steps"] > 0
+    assert "event: step" in events and '"succeeded"' in events

@@ -21,15 +21,16 @@ def up(
     detach: Annotated[bool, typer.Option("--detach", "-d", help="Return once ready; stop later with `robogpt down`.")] = False,
     base_port: Annotated[int | None, typer.Option(help="Orchestrator port; the others follow (+1..+4). 0: free ports.")] = None,
     timeout: Annotated[float, typer.Option(help="Seconds to wait for every /readyz.")] = 60.0,
+    workers: Annotated[int, typer.Option(min=0, max=16, help="Episode workers to start.")] = 1,
 ) -> None:
-    """Start Redis and the five services on loopback and wait until every /readyz passes."""
+    """Start Redis, the five services and the episode workers on loopback; wait until every /readyz passes."""
     home = state_dir()
     redis_url = os.environ.get("REDIS_URL") or None
     t0 = time.monotonic()
     with console.status("starting Redis and the services ..."):
         try:
             state = start_stack(
-                home=home, redis_url=redis_url, base_port=base_port, timeout=timeout,
+                home=home, redis_url=redis_url, base_port=base_port, timeout=timeout, workers=workers,
                 on_ready=lambda name, s: console.print(f"  [green]ready[/] {name} after {s:.1f}s"),
             )
         except StackError as exc:
@@ -81,7 +82,7 @@ def status(as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] 
     report = {}
     for p in state.processes:
         alive = pid_alive(p.pid)
-        ready = alive and (p.name == "redis" or readiness(p.url)[0])
+        ready = alive and (not p.url.startswith("http") or readiness(p.url)[0])
         report[p.name] = {"pid": p.pid, "url": p.url, "alive": alive, "ready": ready}
     all_ready = all(r["ready"] for r in report.values())
     if as_json:
