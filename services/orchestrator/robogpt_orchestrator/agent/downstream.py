@@ -12,21 +12,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from robogpt_shared.clients.perception import PerceptionClient
+from robogpt_shared.clients.planner import PlannerClient
 from robogpt_shared.clients.replan import ReplanClient
 from robogpt_shared.clients.simulator import SimulatorClient
 from robogpt_shared.contracts.perception import CreateMapRequest, FrameRequest
-from robogpt_shared.contracts.planner import PlanRequest, PlanResponse
-from robogpt_shared.contracts.replan import ReplanRequest
-from robogpt_shared.kit.client import ServiceClient
-
-
-class PlannerClient(ServiceClient):
-    """`POST /plan` of the planner service (robogpt_shared.clients has no planner client yet)."""
-
-    service = "planner"
-
-    async def plan(self, request: PlanRequest) -> PlanResponse:
-        return await self.request("POST", "/plan", json=request, response_model=PlanResponse, idempotent=True)
 
 
 @dataclass
