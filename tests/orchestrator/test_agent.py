@@ -12,15 +12,21 @@ import redis.asyncio as aioredis
 pytest.importorskip("robogpt_simulator", reason="needs the built-in simulator")
 pytest.importorskip("robogpt_planner", reason="needs the planner")
 
-from robogpt_shared.contracts.episode import EpisodeStatus  # noqa: E402
-from robogpt_shared.contracts.orchestrator import AlfredTask, CreateEpisodeRequest, EpisodeOptions  # noqa: E402
-from robogpt_shared.store import EpisodeStore  # noqa: E402
-from robogpt_orchestrator.agent.downstream import InProcessFactory, http_downstream  # noqa: E402
-from robogpt_orchestrator.queue import ensure_group  # noqa: E402
-from robogpt_orchestrator.runner import AgentRunner  # noqa: E402
-from robogpt_orchestrator.service import EpisodeService  # noqa: E402
-from robogpt_orchestrator.tasks import TaskPathRefused, UnknownTask, check_path, resolve_task  # noqa: E402
-from robogpt_orchestrator.worker import Worker, WorkerConfig  # noqa: E402
+from robogpt_orchestrator.agent.downstream import InProcessFactory, http_downstream
+from robogpt_orchestrator.queue import ensure_group
+from robogpt_orchestrator.runner import AgentRunner
+from robogpt_orchestrator.service import EpisodeService
+from robogpt_orchestrator.tasks import check_path, resolve_task
+from robogpt_orchestrator.worker import Worker, WorkerConfig
+from robogpt_shared.contracts.episode import EpisodeStatus
+from robogpt_shared.contracts.orchestrator import (
+    AlfredTask,
+    CreateEpisodeRequest,
+    EpisodeOptions,
+    TaskPathRefused,
+    UnknownTask,
+)
+from robogpt_shared.store import EpisodeStore
 
 TRAJ = "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_011015_541062"
 

@@ -15,17 +15,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from robogpt_shared.contracts.episode import EpisodeFailure, EpisodeMetrics, EpisodeState, EpisodeStatus
+from robogpt_shared.contracts.orchestrator import PlanRejected
 from robogpt_shared.contracts.planner import PlanRequest
-from robogpt_shared.kit.errors import InvalidInput, ServiceError, Unavailable
+from robogpt_shared.kit.errors import ServiceError, Unavailable
 from robogpt_shared.plan.metrics import plans_equal
 
 from robogpt_orchestrator.agent.downstream import Downstream
 from robogpt_orchestrator.agent.episode import LoopOptions, Outcome, Progress, run_episode
 from robogpt_orchestrator.tasks import resolve_task
-
-
-class PlanRejected(InvalidInput):
-    code = "plan_rejected"
 
 
 @dataclass

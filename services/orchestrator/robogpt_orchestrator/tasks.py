@@ -12,25 +12,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from robogpt_shared.contracts.orchestrator import InvalidTask, TaskPathRefused, UnknownTask
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.contracts.simulator import ProceduralSpec, ResetRequest
-from robogpt_shared.kit.errors import InvalidInput, NotFound
+from robogpt_shared.kit.errors import NotFound
 from robogpt_shared.plan.alfred import reference_plan
 from robogpt_shared.plan.expand import PlanError
 
 MAX_TRAJ_BYTES = 16 * 1024 * 1024
-
-
-class TaskPathRefused(InvalidInput):
-    code = "task_path_refused"
-
-
-class UnknownTask(NotFound):
-    code = "unknown_task"
-
-
-class InvalidTask(InvalidInput):
-    code = "invalid_task"
 
 
 @dataclass

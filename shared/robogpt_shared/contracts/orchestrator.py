@@ -15,7 +15,7 @@ from robogpt_shared.contracts.episode import (
     ReplanRecord,
 )
 from robogpt_shared.contracts.plan import PlanStep
-from robogpt_shared.kit.errors import Conflict
+from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound
 
 Instruction = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=2000)]
 
@@ -94,3 +94,23 @@ class IdempotencyKeyReused(Conflict):
 
 class EpisodeFinished(Conflict):
     code = "episode_finished"
+
+
+class TaskPathRefused(InvalidInput):
+    """An ALFRED task file outside the configured data folders (never read)."""
+
+    code = "task_path_refused"
+
+
+class UnknownTask(NotFound):
+    code = "unknown_task"
+
+
+class InvalidTask(InvalidInput):
+    code = "invalid_task"
+
+
+class PlanRejected(InvalidInput):
+    """The planner produced no plan for the instruction."""
+
+    code = "plan_rejected"

@@ -14,7 +14,7 @@ from typing import Any, Literal
 from pydantic import Field
 
 from robogpt_shared.contracts.base import Contract
-from robogpt_shared.contracts.episode import EpisodeNotFound  # one class for the one code
+from robogpt_shared.contracts.episode import EpisodeNotFound  # noqa: F401 - one class for the one code
 from robogpt_shared.geometry import Pose
 from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound, PayloadTooLarge
 
