@@ -104,8 +104,10 @@ def _pick(lp: np.ndarray, allowed: np.ndarray | None = None) -> tuple[float, int
     return float(lp[i]), i
 
 
-def choose_goal(task: TaskType, lp: dict[str, np.ndarray]) -> tuple[float, dict[str, int], Goal] | None:
-    """The best allowed slot values for `task` given the slot log-probabilities of one position."""
+def choose_goal(task: TaskType, lp: dict[str, np.ndarray],
+                avoid: Goal | None = None) -> tuple[float, dict[str, int], Goal] | None:
+    """The best allowed slot values for `task` given the slot log-probabilities of one position;
+    `avoid` (the goal before) is never repeated: repeating a goal is written as a count."""
     types = vocab().types
     look = task is T.LOOK_AT_OBJ_IN_LIGHT
     movable = task is T.PICK_AND_PLACE_WITH_MOVABLE_RECEP
@@ -157,7 +159,7 @@ def choose_goal(task: TaskType, lp: dict[str, np.ndarray]) -> tuple[float, dict[
     for total, row in sorted(results, key=lambda r: -r[0]):
         try:
             goal = goal_from_labels(row)
-            if achieves(expand(goal), goal) is None:
+            if goal != avoid and achieves(expand(goal), goal) is None:
                 return total, row, goal
         except PlanError:
             continue
@@ -187,7 +189,7 @@ def decode(net: PlannerNet, states: np.ndarray) -> Decoded:
                 continue
             if t == MAX_GOALS:
                 continue
-            found = choose_goal(TaskType(name), lp)
+            found = choose_goal(TaskType(name), lp, goals[-1] if goals else None)
             if found is not None:
                 candidates.append((float(lp["task"][i]) + found[0], found[1], found[2]))
                 if not JOINT_TASKS:
