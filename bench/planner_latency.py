@@ -16,11 +16,12 @@ import os
 import socket
 import statistics
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import httpx
+
+from robogpt_cli.launcher import start_service
 import zstandard
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,24 +55,10 @@ def ready(url: str) -> bool:
 
 
 def start_planner() -> tuple[subprocess.Popen, str]:
-    port = free_port()
-    env = {**os.environ, "PLANNER_PORT": str(port), "PLANNER_LOG_LEVEL": "WARNING"}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "robogpt_planner.main:create_app", "--factory", "--host", "127.0.0.1",
-         "--port", str(port), "--log-level", "warning", "--no-access-log"],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-    )
-    url = f"http://127.0.0.1:{port}"
     t0 = time.perf_counter()
-    while time.perf_counter() - t0 < 180:
-        if proc.poll() is not None:
-            raise SystemExit(f"planner exited: {proc.stderr.read().decode()[-2000:]}")
-        if ready(url):
-            print(f"planner ready in {time.perf_counter() - t0:.1f} s")
-            return proc, url
-        time.sleep(0.1)
-    proc.kill()
-    raise SystemExit("planner not ready after 180 s")
+    proc, url = start_service("planner")
+    print(f"planner ready in {time.perf_counter() - t0:.1f} s")
+    return proc, url
 
 
 def bench(url: str, backend: str | None, n: int, batch: int) -> None:

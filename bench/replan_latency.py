@@ -27,6 +27,8 @@ from pathlib import Path
 
 import httpx
 
+from robogpt_cli.launcher import StackError, start_service
+
 ROOT = Path(__file__).resolve().parents[1]
 CANDIDATES = ["Sofa", "ArmChair", "CoffeeTable", "SideTable", "Television", "RemoteControl", "FloorLamp",
               "Pillow", "Box", "KeyChain", "HousePlant", "GarbageCan"]  # 12, a FloorPlan2xx-like living room
@@ -63,27 +65,10 @@ def targets(kind: str, n: int) -> list[str]:
 
 
 def start_server(env_extra: dict[str, str]) -> tuple[subprocess.Popen, str]:
-    port = free_port()
-    env = {**os.environ, "REPLAN_PORT": str(port), "REPLAN_LOG_LEVEL": "WARNING", **env_extra}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "robogpt_replan.main:create_app", "--factory", "--host", "127.0.0.1",
-         "--port", str(port), "--log-level", "warning", "--no-access-log"],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-    )
-    url = f"http://127.0.0.1:{port}"
     t0 = time.perf_counter()
-    while time.perf_counter() - t0 < 180:
-        if proc.poll() is not None:
-            raise SystemExit(f"replan server exited: {proc.stderr.read().decode()[-2000:]}")
-        try:
-            if httpx.get(f"{url}/readyz", timeout=1).status_code == 200:
-                print(f"server ready in {time.perf_counter() - t0:.1f} s (model load + ontology embeddings)")
-                return proc, url
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.1)
-    proc.kill()
-    raise SystemExit("replan server not ready after 180 s")
+    proc, url = start_service("replan", env=env_extra)
+    print(f"server ready in {time.perf_counter() - t0:.1f} s (model load + ontology embeddings)")
+    return proc, url
 
 
 def bench_http(url: str, n: int) -> dict[str, list[float]]:
@@ -134,24 +119,10 @@ def start_planner() -> tuple[subprocess.Popen | None, str | None]:
     """A planner process on loopback with its default backend, if the package is installed."""
     if importlib.util.find_spec("robogpt_planner") is None:
         return None, None
-    port = free_port()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "robogpt_planner.main:create_app", "--factory", "--host", "127.0.0.1",
-         "--port", str(port), "--log-level", "warning", "--no-access-log"],
-        env={**os.environ, "PLANNER_PORT": str(port)}, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )
-    url = f"http://127.0.0.1:{port}"
-    for _ in range(600):
-        if proc.poll() is not None:
-            return None, None
-        try:
-            if httpx.get(f"{url}/readyz", timeout=1).status_code == 200:
-                return proc, url
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.1)
-    proc.kill()
-    return None, None
+    try:
+        return start_service("planner", timeout=60)
+    except StackError:
+        return None, None
 
 
 def planner_ready(url: str) -> bool:

@@ -17,11 +17,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
 import socket
-import subprocess
-import sys
 import time
 
 import httpx
+
+from robogpt_cli.launcher import start_service
 from robogpt_shared.contracts.simulator import ResetRequest
 from robogpt_simulator.backends.builtin import BuiltinSimulator
 from robogpt_simulator.dataset import load_split
@@ -70,24 +70,9 @@ def free_port() -> int:
 
 
 def over_http(trajs: list[tuple[str, dict]], render: bool) -> tuple[int, float]:
-    port = free_port()
-    env = {**os.environ, "SIMULATOR_LOG_LEVEL": "warning"}
-    proc = subprocess.Popen([sys.executable, "-m", "uvicorn", "--factory", "robogpt_simulator.main:create_app",
-                             "--port", str(port), "--log-level", "warning"], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc, base = start_service("simulator", timeout=60)
     try:
-        base = f"http://127.0.0.1:{port}"
         with httpx.Client(base_url=base, timeout=30) as c:
-            deadline = time.monotonic() + 60
-            while True:
-                try:
-                    if c.get("/readyz").status_code == 200:
-                        break
-                except httpx.TransportError:
-                    pass
-                if time.monotonic() > deadline:
-                    raise RuntimeError("simulator did not start")
-                time.sleep(0.2)
             steps, elapsed = 0, 0.0
             for traj_id, traj in trajs:
                 ep = c.post("/episodes", json={"trajectory_id": traj_id, "render": render}).json()

@@ -116,6 +116,31 @@ def readiness(url: str, timeout: float = 1.0) -> tuple[bool, dict]:
     return r.status_code == 200, body
 
 
+def start_service(
+    name: str, *, env: dict[str, str] | None = None, timeout: float = 180.0
+) -> tuple[subprocess.Popen, str]:
+    """One service on a free loopback port, started as the stack starts it, once its /readyz passes.
+
+    For benchmarks and tools; the caller terminates the process. StackError if it exits or times out.
+    """
+    spec = next(s for s in SERVICES if s.name == name)
+    port = free_port()
+    full_env = {**os.environ, f"{spec.env_prefix}HOST": "127.0.0.1", f"{spec.env_prefix}PORT": str(port),
+                f"{spec.env_prefix}LOG_LEVEL": "WARNING", **(env or {})}
+    proc = subprocess.Popen([sys.executable, "-m", "robogpt_shared.kit.serve", name], env=full_env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + timeout
+    while not readiness(url, timeout=1.0)[0]:
+        if proc.poll() is not None:
+            raise StackError(f"{name} exited: {proc.stderr.read().decode(errors='replace')[-2000:]}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            raise StackError(f"{name} not ready after {timeout:.0f}s")
+        time.sleep(0.1)
+    return proc, url
+
+
 def start_stack(
     *,
     home: Path,
