@@ -23,7 +23,7 @@ from robogpt_shared.geometry import Camera
 from robogpt_simulator import dynamics, goals
 from robogpt_simulator.actions import check_action
 from robogpt_simulator.backends.base import EpisodeInfo
-from robogpt_simulator.backends.limits import EpisodeLimits
+from robogpt_simulator.backends.limits import EpisodeLimits, LimitCounters
 from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import Episode, episode_from_traj
 from robogpt_simulator.masks import decode_mask, target_from_mask
@@ -32,7 +32,7 @@ from robogpt_simulator.visibility import visibility
 from robogpt_simulator.world import SimObject, carry
 
 
-class BuiltinSimulator:
+class BuiltinSimulator(LimitCounters):
     name = "builtin"
 
     def __init__(self, *, trajectories_dir: str = str(DEFAULT_DIR), render: bool = True,
@@ -176,23 +176,3 @@ class BuiltinSimulator:
                              failures=self.failures, terminated=self.terminated, truncated=self.truncated,
                              pose=ep.world.agent.pose(), held_object=ep.world.held, objects=objs)
 
-    # ---- counters (the shared limits) -------------------------------------------------------
-    @property
-    def steps(self) -> int:
-        return self.limits.steps
-
-    @property
-    def failures(self) -> int:
-        return self.limits.failures
-
-    @failures.setter
-    def failures(self, value: int) -> None:
-        self.limits.failures = value
-
-    @property
-    def terminated(self) -> bool:
-        return self.limits.terminated
-
-    @property
-    def truncated(self) -> bool:
-        return self.limits.truncated

@@ -32,3 +32,29 @@ class EpisodeLimits:
         self.terminated = self.terminated or stop
         if self.steps >= MAX_STEPS or self.failures >= MAX_FAILURES:
             self.truncated = not self.terminated
+
+
+class LimitCounters:
+    """The Simulator protocol's counters, read from the backend's `limits` (one EpisodeLimits)."""
+
+    limits: EpisodeLimits
+
+    @property
+    def steps(self) -> int:
+        return self.limits.steps
+
+    @property
+    def failures(self) -> int:
+        return self.limits.failures
+
+    @failures.setter
+    def failures(self, value: int) -> None:
+        self.limits.failures = value
+
+    @property
+    def terminated(self) -> bool:
+        return self.limits.terminated
+
+    @property
+    def truncated(self) -> bool:
+        return self.limits.truncated

@@ -35,7 +35,7 @@ from robogpt_shared.kit.errors import Unavailable
 from robogpt_simulator import goals
 from robogpt_simulator.actions import check_action
 from robogpt_simulator.backends.base import EpisodeInfo
-from robogpt_simulator.backends.limits import EpisodeLimits
+from robogpt_simulator.backends.limits import EpisodeLimits, LimitCounters
 from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import AGENT_EYE_OFFSET, episode_from_traj
 from robogpt_simulator.masks import decode_mask
@@ -51,7 +51,7 @@ def default_controller(width: int, height: int) -> Any:
     return Controller(quality="MediumCloseFitShadows", width=width, height=height)
 
 
-class ThorSimulator:
+class ThorSimulator(LimitCounters):
     name = "ai2thor"
 
     def __init__(self, *, trajectories_dir: str = str(DEFAULT_DIR), episode_id: str | None = None,
@@ -274,18 +274,3 @@ class ThorSimulator:
                              pose=self._pose(), held_object=self._held(),
                              objects=[self._state(o) for o in self._require().metadata["objects"]])
 
-    @property
-    def steps(self) -> int:
-        return self.limits.steps
-
-    @property
-    def failures(self) -> int:
-        return self.limits.failures
-
-    @property
-    def terminated(self) -> bool:
-        return self.limits.terminated
-
-    @property
-    def truncated(self) -> bool:
-        return self.limits.truncated
