@@ -16,11 +16,13 @@ from robogpt_cli.commands.stack import _print_table
 from robogpt_cli.launcher import StackError, start_stack, stop_stack
 
 console = Console()
-DEMO_TASK = {"kind": "alfred", "trajectory": "valid_seen/pick_heat_then_place_in_recep-AppleSliced-None-DiningTable-17/trial_T20190918_205656_000147"}
+DEMO_TRAJECTORY = "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"
 
 
 def demo(
-    instruction: Annotated[str, typer.Option(help="What to ask the robot.")] = "Put a warm slice of apple on the table.",
+    instruction: Annotated[str, typer.Option(help="What to ask the robot.")] = (
+        "Put the soap bottle in the cabinet under the sink."),
+    trajectory: Annotated[str, typer.Option(help="The shipped ALFRED trajectory the episode runs in.")] = DEMO_TRAJECTORY,
     timeout: Annotated[float, typer.Option(help="Seconds to wait for the stack.")] = 120.0,
     episode_timeout: Annotated[float, typer.Option(help="Seconds to wait for the episode.")] = 300.0,
 ) -> None:
@@ -37,8 +39,9 @@ def demo(
         with httpx.Client(timeout=30) as http:
             _show(http, "plan", urls["planner"] + "/plan", {"instruction": instruction})
             created = _show(http, "episode", urls["orchestrator"] + "/episodes",
-                            {"instruction": instruction, "task": DEMO_TASK, "options": {"planner_backend": "robo"}})
-            final = _follow(http, urls, state.redis_url, created["episode_id"], episode_timeout)
+                            {"instruction": instruction, "task": {"kind": "alfred", "trajectory": trajectory},
+                             "options": {"planner_backend": "robo"}})
+            final = _follow(http, urls["orchestrator"], created["episode_id"], episode_timeout)
         if final.get("status") != "succeeded":
             raise typer.Exit(2)
     except StackError as exc:
@@ -62,43 +65,22 @@ def _show(http: httpx.Client, label: str, url: str, body: dict) -> dict:
     return data
 
 
-def _follow(http: httpx.Client, urls: dict[str, str], redis_url: str, episode_id: str, timeout: float) -> dict:
-    """Run a worker in this process (beside any the stack has), print progress until the episode ends."""
-    import asyncio
-    import threading
-
-    from robogpt_orchestrator.settings import OrchestratorSettings
-    from robogpt_orchestrator.workerd import run_worker
-
-    settings = OrchestratorSettings(redis_url=redis_url, planner_url=urls["planner"], perception_url=urls["perception"],
-                                    replan_url=urls["replan"], simulator_url=urls["simulator"])
-    loop = asyncio.new_event_loop()
-    stop = asyncio.Event()
-
-    def work() -> None:
-        asyncio.set_event_loop(loop)
-        loop.run_until_complete(run_worker(stop, consumer="demo", settings=settings))
-
-    thread = threading.Thread(target=work, daemon=True)
-    thread.start()
+def _follow(http: httpx.Client, orchestrator: str, episode_id: str, timeout: float) -> dict:
+    """Print the episode's progress, as the stack's worker runs it, until it ends."""
     console.rule(f"episode {episode_id}")
     deadline, last, data = time.monotonic() + timeout, None, {}
-    try:
-        while time.monotonic() < deadline:
-            data = http.get(f"{urls['orchestrator']}/episodes/{episode_id}").json()
-            sub = data.get("current_subgoal")
-            line = (data.get("status"), sub and f"{sub['action']} {sub['object']}", data.get("steps_taken"))
-            if line != last:
-                step = f"subgoal {data.get('step_index', 0) + 1}/{len(data.get('plan') or [])}: {line[1]}" if sub else ""
-                console.print(f"  ({line[0]}) {step}  steps={line[2]} failed={data.get('failed_actions')} "
-                              f"re-plans={len(data.get('replans') or [])}")
-                last = line
-            if data.get("status") in ("succeeded", "failed", "cancelled"):
-                break
-            time.sleep(0.5)
-    finally:
-        loop.call_soon_threadsafe(stop.set)
-        thread.join(timeout=10)
+    while time.monotonic() < deadline:
+        data = http.get(f"{orchestrator}/episodes/{episode_id}").json()
+        sub = data.get("current_subgoal")
+        line = (data.get("status"), sub and f"{sub['action']} {sub['object']}", data.get("steps_taken"))
+        if line != last:
+            step = f"subgoal {data.get('step_index', 0) + 1}/{len(data.get('plan') or [])}: {line[1]}" if sub else ""
+            console.print(f"  ({line[0]}) {step}  steps={line[2]} failed={data.get('failed_actions')} "
+                          f"re-plans={len(data.get('replans') or [])}")
+            last = line
+        if data.get("status") in ("succeeded", "failed", "cancelled"):
+            break
+        time.sleep(0.5)
     console.rule("result")
     if data.get("plan"):
         console.print("plan: " + ", ".join(f"{p['action']} {p['object']}" for p in data["plan"]))
