@@ -13,7 +13,6 @@ import argparse
 import io
 import json
 import os
-import socket
 import statistics
 import subprocess
 import time
@@ -28,12 +27,6 @@ ROOT = Path(__file__).resolve().parents[1]
 VALID_SEEN = ROOT / "data" / "alfred" / "alfred_valid_seen.jsonl.zst"
 P50_TARGET_MS = 50.0
 BATCH_TARGET_PER_S = 50.0
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def pct(xs: list[float], q: float) -> float:

@@ -18,7 +18,6 @@ import argparse
 import asyncio
 import importlib.util
 import os
-import socket
 import statistics
 import subprocess
 import sys
@@ -35,12 +34,6 @@ CANDIDATES = ["Sofa", "ArmChair", "CoffeeTable", "SideTable", "Television", "Rem
 TYPE_TARGETS = ["DiningTable", "Ottoman", "DeskLamp", "Laptop", "Vase", "CellPhone"]
 SEEN_TEXT = ["couch", "tv remote", "end table", "trash can", "potted plant", "cushion"]
 UNSEEN_WORDS = ["blue", "old", "small", "wooden", "spare", "tall", "round", "red", "second", "dusty"]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def pct(xs: list[float], q: float) -> float:

@@ -16,7 +16,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import socket
 import time
 
 import httpx
@@ -61,12 +60,6 @@ def frame_times(trajs: list[tuple[str, dict]]) -> tuple[float, float, int]:
             cpu += time.process_time() - c0
             n += 1
     return total / n * 1000, cpu / n * 1000, n
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def over_http(trajs: list[tuple[str, dict]], render: bool) -> tuple[int, float]:
