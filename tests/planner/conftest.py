@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import time
 from collections.abc import Iterator
 
 import pytest
@@ -11,16 +10,7 @@ from fastapi.testclient import TestClient
 from robogpt_planner.backends.template import TemplateBackend
 from robogpt_planner.main import create_app
 from robogpt_planner.settings import PlannerSettings
-
-
-def ready_client(app) -> TestClient:
-    client = TestClient(app)
-    client.__enter__()
-    for _ in range(400):
-        if client.get("/readyz").status_code == 200:
-            return client
-        time.sleep(0.05)
-    raise AssertionError(client.get("/readyz").json())
+from tests.support.ready import ready_client
 
 
 @pytest.fixture(scope="session")

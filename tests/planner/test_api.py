@@ -6,7 +6,7 @@ from fastapi.testclient import TestClient
 from robogpt_planner.main import create_app
 from robogpt_planner.settings import PlannerSettings
 
-from tests.planner.conftest import ready_client
+from tests.support.ready import ready_client
 
 SOAP = "Put a clean bar of soap in the tub."
 

@@ -15,7 +15,7 @@ from robogpt_shared.contracts.planner import (
 )
 
 from tests.planner import tiny_lm
-from tests.planner.conftest import ready_client
+from tests.support.ready import ready_client
 
 
 @pytest.fixture(scope="session")

@@ -8,7 +8,7 @@ from robogpt_planner.phrases import subgoals
 from robogpt_planner.settings import PlannerSettings
 from robogpt_shared.plan import Goal, TaskType, expand
 
-from tests.planner.conftest import ready_client
+from tests.support.ready import ready_client
 from tests.planner.fake_openai import FakeOpenAI
 
 HEAT = "Put a warm slice of apple on the table."

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -13,6 +12,7 @@ from fastapi.testclient import TestClient
 from robogpt_replan.main import build_service, create_app
 from robogpt_replan.service import ReplanService
 from robogpt_replan.settings import ReplanSettings
+from tests.support.ready import ready_client
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "replan"
 
@@ -25,19 +25,9 @@ def service() -> ReplanService:
     return svc
 
 
-def ready_client(app) -> TestClient:
-    client = TestClient(app)
-    client.__enter__()
-    for _ in range(600):
-        if client.get("/readyz").status_code == 200:
-            return client
-        time.sleep(0.05)
-    raise AssertionError(client.get("/readyz").json())
-
-
 @pytest.fixture(scope="session")
 def client(service: ReplanService) -> Iterator[TestClient]:
     """A ready app with default settings (the model is already loaded by `service`)."""
-    c = ready_client(create_app(ReplanSettings()))
+    c = ready_client(create_app(ReplanSettings()), timeout=30.0)
     yield c
     c.__exit__(None, None, None)

@@ -12,7 +12,7 @@ from robogpt_replan.backends.llm import parse_choice
 from robogpt_replan.main import create_app
 from robogpt_replan.settings import ReplanSettings
 from robogpt_shared.contracts.replan import LLMBadResponse
-from tests.replan.conftest import ready_client
+from tests.support.ready import ready_client
 from tests.replan.fake_openai import FakeOpenAI
 
 BODY = {"target": "Desk", "candidates": [{"object_type": "DiningTable"}, {"object_type": "DeskLamp"}],
@@ -29,7 +29,7 @@ def fake() -> Iterator[FakeOpenAI]:
 def llm_client(fake, service) -> Iterator[TestClient]:  # service: the model, loaded once
     settings = ReplanSettings(llm_base_url=fake.base_url, llm_model="fake-chat", llm_api_key="sk-test",
                               llm_timeout_s=0.5)
-    c = ready_client(create_app(settings))
+    c = ready_client(create_app(settings), timeout=30.0)
     yield c
     c.__exit__(None, None, None)
 
@@ -82,7 +82,7 @@ def test_llm_server_down_is_503():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]  # closed again before the request: nothing listens there
-    c = ready_client(create_app(ReplanSettings(llm_base_url=f"http://127.0.0.1:{port}/v1")))
+    c = ready_client(create_app(ReplanSettings(llm_base_url=f"http://127.0.0.1:{port}/v1")), timeout=30.0)
     try:
         r = c.post("/replan", json=BODY)
         assert (r.status_code, r.json()["error"]["code"]) == (503, "llm_unavailable")
@@ -95,7 +95,7 @@ def test_llm_server_down_is_503():
 
 @pytest.mark.usefixtures("service")
 def test_strategy_llm_by_setting(fake):
-    c = ready_client(create_app(ReplanSettings(llm_base_url=fake.base_url, strategy="llm")))
+    c = ready_client(create_app(ReplanSettings(llm_base_url=fake.base_url, strategy="llm")), timeout=30.0)
     try:
         out = c.post("/replan", json={**BODY, "strategy": None}).json()
         assert out["strategy"] == "llm" and len(fake.requests) == 1
