@@ -11,6 +11,7 @@ folder as they finish, so a second run skips what is done (resumable).
 from __future__ import annotations
 
 import asyncio
+import hashlib
 import json
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from robogpt_shared.contracts.episode import EpisodeMetrics, EpisodeState
+from robogpt_shared.contracts.episode import EpisodeMetrics, EpisodeState, StepRecord
 
 from robogpt_orchestrator.metrics import aggregate
 
@@ -90,22 +91,62 @@ def run_item(item: Item, ablation: str) -> dict[str, Any]:
     return _LOOP.run_until_complete(_run(item, ablation))
 
 
+def pack_step(record: StepRecord) -> list[Any]:
+    """A step record as results.jsonl keeps it (what a replay needs, compactly):
+    [action, object_id, success, plan_step, x, z, rotation, horizon, error_message]."""
+    p = record.pose
+    pose = [round(p.x, 4), round(p.z, 4), round(p.rotation, 3), round(p.horizon, 3)] if p else [None] * 4
+    return [record.action, record.object_id, record.success, record.plan_step, *pose,
+            None if record.success else record.error_message]
+
+
+def unpack_step(index: int, packed: list[Any]) -> StepRecord:
+    from robogpt_shared.geometry import Pose
+
+    action, object_id, success, plan_step, x, z, rotation, horizon, error = packed
+    pose = None if x is None else Pose(x=x, z=z, rotation=rotation, horizon=horizon)
+    return StepRecord(index=index, action=action, object_id=object_id, success=success, plan_step=plan_step,
+                      pose=pose, error_message=error)
+
+
 async def _run(item: Item, ablation: str) -> dict[str, Any]:
+    from robogpt_orchestrator.agent.episode import Progress
     from robogpt_orchestrator.runner import run_task
 
     options = {**ABLATIONS[ablation], "max_steps": 1000, "max_failures": 10, "seed": 0}
     state = EpisodeState(episode_id=f"eval-{abs(hash((item.key, ablation)))}", instruction=item.instruction or "",
                          task=item.task, options=options)
-    row: dict[str, Any] = {"key": item.key, "ablation": ablation}
+    row: dict[str, Any] = {"key": item.key, "ablation": ablation, "instruction": state.instruction, "options": options}
+    steps: list[list[Any]] = []
+
+    async def record(step: StepRecord) -> None:
+        steps.append(pack_step(step))
+
     try:
         downstream = await _FACTORY.bundle(options["perception_backend"])
-        result = await run_task(downstream, state, [])
+        result = await run_task(downstream, state, [], Progress(on_step=record))
         row |= {"metrics": result.metrics.model_dump(mode="json"), "status": result.status.value,
                 "failure": result.failure and result.failure.code,
-                "replans": len(result.outcome.replans) if result.outcome else 0}
+                "replans": len(result.outcome.replans) if result.outcome else 0,
+                "plan": [p.text for p in result.plan],
+                "replan_records": [r.model_dump(mode="json") for r in result.outcome.replans] if result.outcome else []}
     except Exception as exc:  # noqa: BLE001 - one bad item is a failed episode, not a failed evaluation
         row |= {"metrics": None, "status": "failed", "failure": f"{type(exc).__name__}: {str(exc)[:200]}"}
+    row["steps"] = steps
     return row
+
+
+def replay_task(item: Item, out: Path) -> dict[str, Any]:
+    """The task as a replay names it: an uploaded traj_data is written once to `tasks/` in the output
+    folder and named by its path relative to that folder."""
+    if "traj_data" not in item.task:
+        return item.task
+    name = f"tasks/{hashlib.sha1(item.key.encode()).hexdigest()[:16]}.json"
+    path = out / name
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(item.task["traj_data"]))
+    return {"kind": "alfred", "file": name}
 
 
 # ---- the driver ------------------------------------------------------------------------------------
@@ -133,9 +174,9 @@ def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int,
         return
     with ProcessPoolExecutor(max_workers=workers, initializer=_init, initargs=(redis_url,)) as pool, \
             results.open("a") as fh:
-        futures = [pool.submit(run_item, it, ab) for it, ab in todo]
+        futures = {pool.submit(run_item, it, ab): it for it, ab in todo}
         for n, f in enumerate(as_completed(futures), 1):
-            fh.write(json.dumps(f.result()) + "\n")
+            fh.write(json.dumps({**f.result(), "task": replay_task(futures[f], out)}) + "\n")
             fh.flush()
             if progress is not None:
                 progress(n, len(todo))

@@ -9,6 +9,7 @@ import redis.asyncio as aioredis
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse
 
+from robogpt_shared.clients.simulator import SimulatorClient
 from robogpt_shared.kit.app import create_service_app
 from robogpt_shared.kit.health import ReadinessCheck
 from robogpt_shared.store import EpisodeStore
@@ -17,6 +18,8 @@ from robogpt_orchestrator.api import build_router
 from robogpt_orchestrator.queue import ensure_group
 from robogpt_orchestrator.service import EpisodeService
 from robogpt_orchestrator.settings import OrchestratorSettings
+from robogpt_orchestrator.web.replay import ReplayCache
+from robogpt_orchestrator.web.routes import build_web_router
 
 DOWNSTREAM = ("planner", "perception", "replan", "simulator")
 
@@ -33,13 +36,24 @@ def _downstream_check(name: str, url: str, http: httpx.AsyncClient) -> Readiness
     return ReadinessCheck(name, check)
 
 
-def create_app(settings: OrchestratorSettings | None = None) -> FastAPI:
+def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator=None) -> FastAPI:
+    """`replay_simulator`: the simulator client the viewer replays episodes on (default: the
+    simulator service at `simulator_url`; tests pass the in-process client)."""
     settings = settings or OrchestratorSettings()
     redis = aioredis.Redis.from_url(settings.redis_url)
     store = EpisodeStore(redis, prefix=settings.redis_prefix, ttl_s=settings.episode_ttl_s)
     service = EpisodeService(store, redis, idempotency_ttl_s=settings.idempotency_ttl_s)
     http = httpx.AsyncClient(timeout=1.5)
     group_ready = {"done": False}
+
+    def simulator_client():
+        return replay_simulator or SimulatorClient(settings.simulator_url, timeout=settings.downstream_timeout_s,
+                                                   retries=settings.downstream_retries)
+
+    replay = ReplayCache(simulator_client, max_sessions=settings.viewer_replay_sessions,
+                         kept_frames=settings.viewer_kept_frames)
+    viewer = build_web_router(service, store, replay, data_dirs=list(settings.data_dirs),
+                              eval_dirs=list(settings.eval_dirs))
 
     async def redis_check() -> None:
         await redis.ping()
@@ -52,6 +66,9 @@ def create_app(settings: OrchestratorSettings | None = None) -> FastAPI:
         checks += [_downstream_check(n, getattr(settings, f"{n}_url"), http) for n in DOWNSTREAM]
 
     async def shutdown() -> None:
+        await replay.aclose()
+        if replay_simulator is None and replay._simulator is not None:
+            await replay._simulator.aclose()
         await http.aclose()
         await redis.aclose()
 
@@ -59,7 +76,7 @@ def create_app(settings: OrchestratorSettings | None = None) -> FastAPI:
         name="orchestrator",
         version=__version__,
         settings=settings,
-        routers=[build_router(service)],
+        routers=[build_router(service), viewer],
         readiness=checks,
         shutdown=shutdown,
         description="Episodes: plan, act subgoal by subgoal, re-plan, score with ALFRED's metrics.",

@@ -25,5 +25,10 @@ class OrchestratorSettings(ServiceSettings):
     data_dirs: list[Path] = Field(default_factory=lambda: [REPO_DATA],
                                   description="folders task files may be read from (JSON list in the environment)")
     api_token: str | None = Field(None, description="when set, every route but the health checks needs it")
+    eval_dirs: list[Path] = Field(default_factory=list,
+                                  description="folders the viewer lists evaluations from: each one, and each folder "
+                                  "directly inside it, that holds a results.jsonl (JSON list in the environment)")
+    viewer_replay_sessions: int = Field(8, ge=1, le=256, description="episodes the viewer keeps a replay open for")
+    viewer_kept_frames: int = Field(300, ge=1, le=1000, description="frames each replay keeps (a few kB each)")
     downstream_timeout_s: float = 30.0
     downstream_retries: int = 2

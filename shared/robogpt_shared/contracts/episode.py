@@ -14,6 +14,7 @@ from pydantic import Field
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.plan import PlanStep
+from robogpt_shared.geometry import Pose
 from robogpt_shared.kit.errors import Conflict, NotFound, ServiceError
 
 EPISODE_SCHEMA_VERSION = 1
@@ -103,4 +104,6 @@ class StepRecord(Contract):
     success: bool
     error_message: str | None = None
     plan_step: int | None = Field(default=None, ge=0)
+    pose: Pose | None = Field(default=None, description="the agent's pose after the action (what the viewer's path "
+                              "is drawn from, and what a replay is checked against)")
     at: datetime = Field(default_factory=utcnow)

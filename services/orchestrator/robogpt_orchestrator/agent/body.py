@@ -95,7 +95,8 @@ class Body:
         if self.on_step is not None:
             await self.on_step(StepRecord(index=self.steps - 1, action=name, object_id=object_id or receptacle,
                                           success=result.action_success,
-                                          error_message=result.error_message or None, plan_step=self.plan_step))
+                                          error_message=result.error_message or None, plan_step=self.plan_step,
+                                          pose=result.observation.pose))
         await self.perceive()
         if result.truncated or result.terminated:
             raise Truncated(result.error_message or "the simulator ended the episode")
