@@ -32,6 +32,9 @@ def planner(
     resume: Annotated[bool, typer.Option(help="continue from the checkpoint in --work")] = True,
     lora: Annotated[bool, typer.Option(help="LoRA-tune an HF causal LM instead (plan as text)")] = False,
     hf_model: Annotated[str, typer.Option(help="with --lora: a local HF causal LM folder")] = "",
+    readers: Annotated[bool, typer.Option(help="then fine-tune the slot readers (top MiniLM layers)")] = True,
+    reader_epochs: Annotated[int, typer.Option(help="epochs of the goal-only reader")] = 3,
+    reader_steps_epochs: Annotated[int, typer.Option(help="epochs of the goal + steps reader")] = 2,
 ) -> None:
     """Train the planner; the same seed, data and thread count rebuild the same weights."""
     from rich.console import Console
@@ -64,4 +67,13 @@ def planner(
         cfg = TrainConfig(seed=seed, epochs=epochs, batch_size=batch_size, lr=lr, threads=threads,
                           max_steps=max_steps or None)
         result = train(data, cache, out, work, cfg=cfg, resume=resume, log=console.print, progress=tick)
-    console.print(f"{result.steps} steps in {result.seconds:.0f} s, loss {result.final_loss:.4f}; weights in {out}")
+        console.print(f"{result.steps} steps in {result.seconds:.0f} s, loss {result.final_loss:.4f}; weights in {out}")
+        if readers:
+            from robogpt_planner.model.train_reader import ReaderTrainConfig, train_readers
+
+            progress.update(task, description="slot readers", completed=0, total=None)
+            rcfg = ReaderTrainConfig(seed=seed, threads=threads, max_steps=max_steps or None)
+            infos = train_readers(data, out, work, cfg=rcfg, epochs={"goal": reader_epochs, "steps": reader_steps_epochs},
+                                  resume=resume, log=console.print, progress=tick)
+            for kind, info in infos.items():
+                console.print(f"{kind} reader: {info['steps']} steps in {info['train_seconds_this_run']:.0f} s")

@@ -166,9 +166,21 @@ def choose_goal(task: TaskType, lp: dict[str, np.ndarray],
     return None
 
 
+def fuse(lp: dict[str, np.ndarray], prior: dict[str, np.ndarray], alpha: float) -> dict[str, np.ndarray]:
+    """The decoder's slot log-probabilities mixed with the reader's (log-linear, weight `alpha` on
+    the reader), renormalised per slot."""
+    out = dict(lp)
+    for s, p in prior.items():
+        mixed = (1.0 - alpha) * lp[s] + alpha * p
+        out[s] = mixed - np.logaddexp.reduce(mixed)
+    return out
+
+
 @torch.inference_mode()
-def decode(net: PlannerNet, states: np.ndarray) -> Decoded:
-    """The program and plan for one instruction's encoder states [L, 384]."""
+def decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | None = None,
+           alpha: float = 0.0) -> Decoded:
+    """The program and plan for one instruction's encoder states [L, 384]; `prior` (the slot
+    reader's log-probabilities of the first goal) is fused at the first position with weight `alpha`."""
     memory = net.memory(torch.from_numpy(np.ascontiguousarray(states, dtype=np.float32))[None])
     pad = torch.zeros(1, states.shape[0], dtype=torch.bool)
     table = net.type_table()
@@ -178,6 +190,8 @@ def decode(net: PlannerNet, states: np.ndarray) -> Decoded:
     for t in range(MAX_GOALS + 1):
         logits = net(memory, pad, torch.tensor([rows]), table)
         lp = {s: torch.log_softmax(logits[s][0, t], -1).numpy() for s in SLOTS}
+        if t == 0 and prior is not None and alpha > 0:
+            lp = fuse(lp, prior, alpha)
         order = [int(i) for i in np.argsort(-lp["task"])]
         chosen, candidates = None, []
         for i in order[: TOP_TASKS + 1]:

@@ -39,34 +39,44 @@ class TextEncoder:
         self.tokenizer = AutoTokenizer.from_pretrained(model_path)
         self.model = AutoModel.from_pretrained(model_path).eval()
 
+    def tokenize(self, items: Sequence[tuple[str, Sequence[str] | None]]):
+        """The padded batch of (goal, steps) inputs, as the encoder reads them."""
+        goals = [g.strip() for g, _ in items]
+        steps = [" ".join(s.strip() for s in st) if st else None for _, st in items]
+        if all(s is None for s in steps):
+            return self.tokenizer(goals, padding=True, truncation=True, max_length=MAX_TOKENS, return_tensors="pt")
+        pairs = [s if s is not None else "" for s in steps]
+        batch = self.tokenizer(
+            goals, pairs, padding=True, truncation="only_second", max_length=MAX_TOKENS, return_tensors="pt"
+        )
+        # an empty second segment still adds a [SEP]; drop it so goal-only inputs match exactly
+        for i, s in enumerate(steps):
+            if s is None:
+                single = self.tokenizer(goals[i], truncation=True, max_length=MAX_TOKENS)["input_ids"]
+                n = len(single)
+                batch["input_ids"][i, n:] = self.tokenizer.pad_token_id
+                batch["attention_mask"][i, n:] = 0
+                batch["token_type_ids"][i, n:] = 0
+        return batch
+
+    @torch.no_grad()
+    def hidden(self, items: Sequence[tuple[str, Sequence[str] | None]],
+               layers: Sequence[int]) -> tuple[list[torch.Tensor], torch.Tensor]:
+        """Hidden states [B, L, 384] after each of `layers` (0 = embeddings, 6 = last) and the
+        padding mask [B, L] (True at padding), in one forward pass."""
+        batch = self.tokenize(items)
+        out = self.model(**batch, output_hidden_states=True).hidden_states
+        return [out[i] for i in layers], batch["attention_mask"] == 0
+
     @torch.inference_mode()
     def encode(self, items: Sequence[tuple[str, Sequence[str] | None]]) -> list[np.ndarray]:
         """Token states (n_tokens × 384, float32) for each (goal, steps) input, in order."""
         if not items:
             return []
-        goals = [g.strip() for g, _ in items]
-        steps = [" ".join(s.strip() for s in st) if st else None for _, st in items]
-        out: list[np.ndarray] = []
-        if all(s is None for s in steps):
-            batch = self.tokenizer(goals, padding=True, truncation=True, max_length=MAX_TOKENS, return_tensors="pt")
-        else:
-            pairs = [s if s is not None else "" for s in steps]
-            batch = self.tokenizer(
-                goals, pairs, padding=True, truncation="only_second", max_length=MAX_TOKENS, return_tensors="pt"
-            )
-            # an empty second segment still adds a [SEP]; drop it so goal-only inputs match exactly
-            for i, s in enumerate(steps):
-                if s is None:
-                    single = self.tokenizer(goals[i], truncation=True, max_length=MAX_TOKENS)["input_ids"]
-                    n = len(single)
-                    batch["input_ids"][i, n:] = self.tokenizer.pad_token_id
-                    batch["attention_mask"][i, n:] = 0
-                    batch["token_type_ids"][i, n:] = 0
+        batch = self.tokenize(items)
         states = self.model(**batch).last_hidden_state
         lengths = batch["attention_mask"].sum(dim=1).tolist()
-        for i, n in enumerate(lengths):
-            out.append(states[i, :n].float().numpy())
-        return out
+        return [states[i, :n].float().numpy() for i, n in enumerate(lengths)]
 
     @torch.inference_mode()
     def embed_phrases(self, phrases: Sequence[str]) -> np.ndarray:

@@ -1,5 +1,7 @@
 """Weights on disk: `planner.safetensors` (the network, float32) + `planner.json` (its config,
-the type vocabulary it was trained with, and how it was trained)."""
+the type vocabulary it was trained with, and how it was trained); optionally the slot readers
+(`reader_goal.safetensors`, `reader_steps.safetensors`, float16) + `readers.json` (their configs,
+fusion weights and training records)."""
 
 from __future__ import annotations
 
@@ -9,10 +11,13 @@ from pathlib import Path
 from robogpt_planner.dataset.names import names
 from robogpt_planner.model.network import NetConfig, PlannerNet
 from robogpt_planner.model.program import SLOTS, vocab
+from robogpt_planner.model.reader import ReaderConfig, SlotReader
 from safetensors.torch import load_file, save_file
 
 WEIGHTS = "planner.safetensors"
 CONFIG = "planner.json"
+READERS = "readers.json"
+READER_KINDS = ("goal", "steps")  # goal-only inputs, goal + step-by-step inputs
 DEFAULT_DIR = Path(__file__).resolve().parent.parent / "weights"
 
 
@@ -47,3 +52,42 @@ def load_weights(folder: str | Path = DEFAULT_DIR) -> tuple[PlannerNet, dict]:
     net.load_state_dict(tensors)
     net.eval()
     return net, meta
+
+
+def reader_file(kind: str) -> str:
+    return f"reader_{kind}.safetensors"
+
+
+def save_readers(readers: dict[str, tuple[SlotReader, float, dict]], out: str | Path) -> None:
+    """Write each reader (float16: half the size, the same readings) with its fusion weight `alpha`."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {"types": list(vocab().types), "readers": {}}
+    for kind, (reader, alpha, info) in readers.items():
+        if kind not in READER_KINDS:
+            raise ValueError(f"unknown reader kind {kind!r}; known: {READER_KINDS}")
+        tensors = {k: (v.half() if v.is_floating_point() else v).detach().contiguous().clone()
+                   for k, v in reader.state_dict().items()}
+        save_file(tensors, str(out / reader_file(kind)))
+        meta["readers"][kind] = {"cfg": reader.cfg.as_dict(), "alpha": alpha, **info}
+    (out / READERS).write_text(json.dumps(meta, indent=1) + "\n")
+
+
+def load_readers(folder: str | Path = DEFAULT_DIR) -> dict[str, tuple[SlotReader, float]]:
+    """The readers in `folder` ({} when it has none): kind -> (reader in eval mode, alpha)."""
+    folder = Path(folder)
+    if not (folder / READERS).exists():
+        return {}
+    meta = json.loads((folder / READERS).read_text())
+    if meta.get("types") != list(vocab().types):
+        raise WeightsError(f"the readers in {folder} were trained with another type vocabulary")
+    out = {}
+    for kind, entry in meta["readers"].items():
+        path = folder / reader_file(kind)
+        if not path.exists():
+            raise WeightsError(f"{READERS} names a {kind} reader but {path.name} is missing")
+        reader = SlotReader(ReaderConfig(**entry["cfg"]))
+        reader.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in load_file(str(path)).items()})
+        reader.eval()
+        out[kind] = (reader, float(entry["alpha"]))
+    return out

@@ -1,0 +1,150 @@
+"""The slot reader: its blocks are MiniLM's layers, it trains and resumes to the same weights, it
+round-trips through float16 safetensors, and its fused reading steers the first goal."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from robogpt_planner.dataset.validator import validate
+from robogpt_planner.model.decode import NoValidPlan, decode, fuse
+from robogpt_planner.model.network import NetConfig
+from robogpt_planner.model.predictor import RoboModel
+from robogpt_planner.model.program import MRECEPS, TASKS, slot_sizes, vocab
+from robogpt_planner.model.reader import READER_SLOTS, ReaderConfig, SlotReader
+from robogpt_planner.model.train import TrainConfig, train
+from robogpt_planner.model.train_reader import CHECKPOINT, ReaderTrainConfig, read_reader_examples, train_reader
+from robogpt_planner.model.weights import READERS, load_readers, save_readers
+from robogpt_shared.plan import Goal, TaskType
+
+
+
+def random_net(seed: int):
+    """A decoder with large random weights: sharp, arbitrary preferences (as in test_decode)."""
+    from robogpt_planner.model.network import PlannerNet
+
+    torch.manual_seed(seed)
+    net = PlannerNet(NetConfig(d_model=64, n_heads=2, n_layers=1, d_ff=64, d_kv=32), torch.randn(len(vocab().types), 384))
+    for p in net.parameters():
+        torch.nn.init.normal_(p, std=0.5)
+    return net.eval()
+
+
+CFG = ReaderTrainConfig(seed=1, epochs=2, batch_size=4, warmup_steps=2, checkpoint_every=2, max_steps=6)
+
+
+def test_reader_blocks_compute_what_minilm_layers_compute(encoder) -> None:
+    reader = SlotReader(ReaderConfig(n_layers=3))
+    reader.init_from_minilm(encoder.model.state_dict())
+    reader.eval()
+    items = [("Put a washed mug in the coffee maker.", None), ("Slice the apple.", ["Go to the counter.", "Pick up the knife."])]
+    (low, last), pad = encoder.hidden(items, [3, 6])
+    x = low
+    with torch.no_grad():
+        for block in reader.blocks:
+            x = block(x, pad)
+    assert (x - last)[~pad].abs().max() < 1e-4
+    # and the decoder's states are the same with or without the hidden-state pass
+    assert np.allclose(encoder.encode(items[:1])[0], last[0, : int((~pad[0]).sum())].numpy(), atol=1e-5)
+
+
+def test_fuse_mixes_and_renormalises() -> None:
+    rng = np.random.default_rng(0)
+    lp = {s: np.log(rng.dirichlet(np.ones(n))) for s, n in slot_sizes().items()}
+    prior = {s: np.log(rng.dirichlet(np.ones(slot_sizes()[s]))) for s in READER_SLOTS}
+    assert all(np.allclose(fuse(lp, prior, 0.0)[s], lp[s]) for s in lp)
+    one = fuse(lp, prior, 1.0)
+    assert all(np.allclose(one[s], prior[s]) for s in READER_SLOTS)
+    assert np.allclose(one["count"], lp["count"])  # slots the reader does not read stay the decoder's
+    half = fuse(lp, prior, 0.5)
+    assert all(np.isclose(np.exp(half[s]).sum(), 1.0) for s in READER_SLOTS)
+
+
+def sure(n: int, i: int) -> np.ndarray:
+    out = np.full(n, -30.0)
+    out[i] = 0.0
+    return out
+
+
+def test_a_confident_reader_sets_the_first_goal_and_the_plan_stays_valid() -> None:
+    v, sizes = vocab(), slot_sizes()
+    prior = {"task": sure(sizes["task"], TASKS.index(TaskType.PICK_AND_PLACE_WITH_MOVABLE_RECEP.value)),
+             "object": sure(sizes["object"], v.index("Pencil")), "sliced": sure(2, 0),
+             "parent": sure(sizes["parent"], v.index("Desk")), "mrecep": sure(sizes["mrecep"], MRECEPS.index("Mug")),
+             "toggle": sure(sizes["toggle"], 0)}
+    want = Goal(TaskType.PICK_AND_PLACE_WITH_MOVABLE_RECEP, "Pencil", "Desk", mrecep="Mug")
+    for seed in range(4):
+        net = random_net(seed)
+        states = np.random.default_rng(seed).normal(size=(12, 384)).astype(np.float32)
+        try:
+            out = decode(net, states, prior, 0.95)
+        except NoValidPlan:
+            continue
+        first = out.goals[0]  # the reader's slots; count and container stay the decoder's
+        assert (first.task_type, first.object, first.parent, first.mrecep, first.sliced) == (
+            want.task_type, want.object, want.parent, want.mrecep, want.sliced)
+        assert validate(out.steps) is None
+
+
+def run(work: Path, data: Path, encoder, stop_at: int | None = None) -> SlotReader:
+    class Stop(Exception):
+        pass
+
+    def progress(step: int, total: int, loss: float) -> None:
+        if stop_at is not None and step == stop_at:
+            raise Stop
+
+    try:
+        reader, info = train_reader(data, work, steps=False, cfg=CFG, reader_cfg=ReaderConfig(n_layers=1),
+                                    encoder=encoder, log=lambda _: None, progress=progress)
+    except Stop:
+        return None
+    assert info["steps"] == 6
+    return reader
+
+
+def test_reader_training_resumes_to_the_same_weights(tmp_path: Path, tiny_dataset: Path, encoder) -> None:
+    assert read_reader_examples(tiny_dataset, steps=False) and read_reader_examples(tiny_dataset, steps=True)
+    straight = run(tmp_path / "a", tiny_dataset, encoder)
+    assert run(tmp_path / "b", tiny_dataset, encoder, stop_at=3) is None
+    assert (tmp_path / "b" / CHECKPOINT).exists()
+    resumed = run(tmp_path / "b", tiny_dataset, encoder)
+    a, b = straight.state_dict(), resumed.state_dict()
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+    start = SlotReader(ReaderConfig(n_layers=1))
+    start.init_from_minilm(encoder.model.state_dict())
+    assert not torch.equal(start.blocks[0].q.weight, straight.blocks[0].q.weight)  # it did learn
+
+
+def test_readers_round_trip_and_the_model_uses_them(tmp_path: Path, tiny_dataset: Path, encoder) -> None:
+    out = tmp_path / "w"
+    train(tiny_dataset, tmp_path / "cache", out, tmp_path / "work", encoder=encoder, log=lambda _: None,
+          cfg=TrainConfig(seed=0, epochs=1, batch_size=8, warmup_steps=2, threads=1, max_steps=4),
+          net_cfg=NetConfig(d_model=64, n_heads=2, n_layers=1, d_ff=128, d_kv=32))
+    assert load_readers(out) == {}
+    reader = SlotReader(ReaderConfig(n_layers=2))
+    reader.init_from_minilm(encoder.model.state_dict())
+    reader.eval()
+    save_readers({"goal": (reader, 0.6, {"steps": 0})}, out)
+    assert (out / READERS).exists()
+    loaded = load_readers(out)
+    assert set(loaded) == {"goal"} and loaded["goal"][1] == 0.6
+    a, b = reader.state_dict(), loaded["goal"][0].state_dict()
+    assert all(torch.allclose(a[k].float(), b[k], atol=1e-2, rtol=1e-2) for k in a)
+    model = RoboModel(out, encoder=encoder)
+    states, prior, alpha = model.read("Put a clean mug in the coffee machine.", None)
+    assert prior is not None and alpha == 0.6 and set(prior) == set(READER_SLOTS)
+    assert np.allclose(states, encoder.encode([("Put a clean mug in the coffee machine.", None)])[0], atol=1e-5)
+    assert model.read("Put a clean mug in the coffee machine.", ["Go to the sink."])[1] is None  # no steps reader
+    try:
+        pred = model.predict("Put a clean mug in the coffee machine.")
+    except NoValidPlan:
+        return
+    assert validate(pred.steps) is None
+
+
+def test_unknown_reader_kind_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="unknown reader kind"):
+        save_readers({"other": (SlotReader(ReaderConfig(n_layers=1)), 0.5, {})}, tmp_path)
