@@ -94,6 +94,8 @@ def index_page(episodes: list[EpisodeSummary], tasks: list[dict[str, str]], eval
     <select id="planner" name="planner_backend">{_options(PLANNER_BACKENDS, "robo")}</select></div>
   <div class="field"><label for="perception">Perception backend</label>
     <select id="perception" name="perception_backend">{_options(PERCEPTION_BACKENDS, "gt")}</select></div>
+  <div class="field"><label for="max-steps">Max steps</label>
+    <input id="max-steps" name="max_steps" type="number" min="1" max="1000" value="1000" inputmode="numeric"></div>
   <div class="field check"><input id="replan" name="replan" type="checkbox" checked>
     <label for="replan">Re-Plan on</label></div>
   <div class="field"><button type="submit" id="start">Start episode</button></div>
@@ -167,20 +169,53 @@ def episode_page(title: str, replay_url: str, events_url: str | None, back: tupl
     return layout(title, body, scripts=("viewer.js",))
 
 
+BAR_COLOURS = ("#1f77b4", "#c45a00", "#2c8a2c", "#c62828", "#7b52a8")
+
+
+def bar_chart(table: dict[str, dict[str, Any]]) -> str:
+    """SR, PLWSR, GC, PLWGC and HLP ACC per ablation as grouped bars (SVG, one <title> per bar)."""
+    bar, gap, group_pad, h, left, top, bottom = 18, 3, 28, 220, 40, 34, 40
+    group_w = len(TABLE_COLUMNS) * (bar + gap) + group_pad
+    width = max(left + max(1, len(table)) * group_w, left + len(TABLE_COLUMNS) * 92) + 10
+    parts = [f'<svg class="bars" role="img" aria-label="bar chart of the ablation table" width="{width}" '
+             f'height="{top + h + bottom}" viewBox="0 0 {width} {top + h + bottom}">']
+    for tick in range(0, 101, 20):
+        y = top + h - tick / 100 * h
+        parts.append(f'<line class="grid-line" x1="{left}" x2="{width - 10}" y1="{y}" y2="{y}"/>'
+                     f'<text x="{left - 6}" y="{y + 4}" text-anchor="end">{tick}</text>')
+    for k, (_, label) in enumerate(TABLE_COLUMNS):
+        x = left + k * 92
+        parts.append(f'<rect x="{x}" y="6" width="12" height="12" fill="{BAR_COLOURS[k]}"/>'
+                     f'<text x="{x + 16}" y="16">{label}</text>')
+    for g, (ablation, m) in enumerate(table.items()):
+        x0 = left + g * group_w + group_pad / 2
+        for k, (key, label) in enumerate(TABLE_COLUMNS):
+            v = float(m.get(key) or 0.0)
+            bh = max(v * h, 0.5)
+            parts.append(f'<rect x="{x0 + k * (bar + gap)}" y="{top + h - bh}" width="{bar}" height="{bh}" '
+                         f'fill="{BAR_COLOURS[k]}"><title>{escape(ablation)} {label}: {_pct(m.get(key))}</title></rect>')
+        parts.append(f'<text x="{x0}" y="{top + h + 18}">{escape(ablation[:18])}</text>')
+    parts.append(f'<line class="axis" x1="{left}" x2="{width - 10}" y1="{top + h}" y2="{top + h}"/></svg>')
+    return "".join(parts)
+
+
 def evaluation_page(e: EvaluationResponse) -> str:
-    head = "".join(f'<th scope="col">{label}</th>' for _, label in TABLE_COLUMNS)
+    head = "".join(f'<th scope="col" class="num">{label}</th>' for _, label in TABLE_COLUMNS)
     table = "".join(
         f'<tr><th scope="row">{escape(ab)}</th><td class=num>{m.get("n", "—")}</td>'
         + "".join(f"<td class=num>{_pct(m.get(k))}</td>" for k, _ in TABLE_COLUMNS)
         + f'<td class=num>{m.get("replans", "—")}</td></tr>' for ab, m in e.table.items())
-    chart = (f'<img src="{escape(e.chart)}" alt="bar chart of SR, PLWSR, GC, PLWGC and HLP ACC per ablation" '
-             'class="chart">' if e.chart else "<p>No table.png in this folder.</p>")
+    chart = bar_chart(e.table) if e.table else ""
+    if e.chart:
+        chart += f'<p class="note">The same chart as the evaluation drew it: <a href="{escape(e.chart)}">table.png</a></p>'
+
     rows = []
     for r in e.rows:
         m = r.metrics
         result = "✓ success" if m and m.success else "✗ fail"
         gc = "—" if m is None else f"{m.goal_conditions_met}/{m.goal_conditions_total}"
-        link = (f'<a href="/evaluations/{escape(e.name)}/episodes/{r.index}/view">replay</a>' if r.replayable
+        link = (f'<a href="/evaluations/{escape(e.name)}/episodes/{r.index}/view" '
+                f'aria-label="replay {escape(r.key)} ({escape(r.ablation)})">replay</a>' if r.replayable
                 else '<span title="this result line predates replay data">no replay data</span>')
         rows.append(f'<tr class="{"ok" if m and m.success else "failed"}"><td>{escape(r.key)}</td><td>{escape(r.ablation)}</td>'
                     f"<td>{result}</td><td>{escape(r.failure or '')}</td><td class=num>{gc}</td>"
@@ -188,14 +223,14 @@ def evaluation_page(e: EvaluationResponse) -> str:
     body = f"""<p class="crumbs"><a href="/#evaluations">Evaluations</a></p>
 <h1>Evaluation {escape(e.name)}</h1>
 <section class="card" aria-labelledby="table-h"><h2 id="table-h">Ablations</h2>
-<table class="list"><thead><tr><th scope="col">ablation</th><th scope="col">n</th>{head}<th scope="col">re-plans</th></tr></thead>
+<table class="list"><thead><tr><th scope="col">ablation</th><th scope="col" class="num">n</th>{head}<th scope="col" class="num">re-plans</th></tr></thead>
 <tbody>{table or '<tr><td colspan="8">No table.json in this folder.</td></tr>'}</tbody></table>
 {chart}
 </section>
 <section class="card" aria-labelledby="eps-h"><h2 id="eps-h">Episodes</h2>
 <p class="check"><input type="checkbox" id="failed-only"><label for="failed-only">Failed episodes only</label></p>
 <table class="list" id="eval-rows"><thead><tr><th scope="col">episode</th><th scope="col">ablation</th><th scope="col">result</th>
-<th scope="col">failure</th><th scope="col">GC</th><th scope="col">steps</th><th scope="col">re-plans</th><th scope="col">replay</th></tr></thead>
+<th scope="col">failure</th><th scope="col" class="num">GC</th><th scope="col" class="num">steps</th><th scope="col" class="num">re-plans</th><th scope="col">replay</th></tr></thead>
 <tbody>{"".join(rows)}</tbody></table>
 </section>"""
     return layout(f"Evaluation {e.name}", body, scripts=("evaluation.js",))

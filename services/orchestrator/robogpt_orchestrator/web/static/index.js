@@ -30,6 +30,7 @@
         planner_backend: document.getElementById("planner").value,
         perception_backend: document.getElementById("perception").value,
         replan: document.getElementById("replan").checked,
+        max_steps: Number(document.getElementById("max-steps").value) || 1000,
       },
     };
     const button = document.getElementById("start");

@@ -43,9 +43,8 @@
   function currentPlanStep() {
     if (st.episode.live && ui.follow.checked && st.subgoal != null) return st.subgoal;
     const k = st.shown;
-    if (k > 0 && st.steps[k - 1] && st.steps[k - 1].plan_step != null) return st.steps[k - 1].plan_step;
-    if (k <= 0) return st.episode.live ? st.subgoal : null;
-    return st.episode.step_index;
+    if (k > 0 && st.steps[k - 1]) return st.steps[k - 1].plan_step;  // null: an action outside the plan (the first look around)
+    return st.episode.live ? st.subgoal : null;
   }
   function renderPlan() {
     const cur = currentPlanStep();
@@ -63,14 +62,15 @@
   }
   function renderMetrics() {
     const e = st.episode, m = e.metrics;
-    const rows = [["Status", e.status], ["Steps", e.steps_taken || st.steps.length],
-                  ["Failed actions", e.failed_actions || st.steps.filter((s) => !s.success).length]];
+    const rows = [["Status", e.status], ["Steps", Math.max(e.steps_taken, st.steps.length)],
+                  ["Failed actions", Math.max(e.failed_actions, st.steps.filter((s) => !s.success).length)]];
     if (m) {
       rows.push(["SR", m.success ? "1 (success)" : "0"], ["GC", `${m.goal_conditions_met}/${m.goal_conditions_total}`],
                 ["Expert steps", m.expert_steps == null ? "—" : m.expert_steps],
                 ["HLP correct", m.hlp_correct == null ? "—" : (m.hlp_correct ? "yes" : "no")]);
     }
-    if (e.failure) rows.push(["Failure", `${e.failure.code}: ${e.failure.message}`]);
+    if (e.failure) rows.push(["Failure", e.failure.message && e.failure.message !== e.failure.code
+      ? `${e.failure.code}: ${e.failure.message}` : e.failure.code]);
     const o = e.options || {};
     rows.push(["Planner", o.planner_backend || "robo"], ["Perception", o.perception_backend || "gt"],
               ["Re-Plan", o.replan === false ? "off" : "on"]);
@@ -158,33 +158,51 @@
     const info = st.info;
     const known = info ? info.known : [];
     const all = pts.concat(known.map((o) => [o.x, o.z]));
-    if (!all.length) { ui.map.replaceChildren(); return; }
+    if (!all.length) {
+      ui.map.setAttribute("viewBox", "0 0 10 10");
+      const t = svg("text", { x: 5, y: 5, class: "empty", "text-anchor": "middle" });
+      t.textContent = "Nothing mapped yet";
+      ui.map.replaceChildren(t);
+      return;
+    }
     const xs = all.map((p) => p[0]), zs = all.map((p) => p[1]);
     const pad = 0.6, x0 = Math.min(...xs) - pad, x1 = Math.max(...xs) + pad;
     const z0 = Math.min(...zs) - pad, z1 = Math.max(...zs) + pad;
     const w = Math.max(x1 - x0, 2), h = Math.max(z1 - z0, 2);
     ui.map.setAttribute("viewBox", `${x0} ${-z1} ${w} ${h}`);  // +z up: draw at (x, -z)
+    const font = Math.max(w, h) / 38;  // labels about the same size on screen, whatever the room's size
     const nodes = [svg("rect", { x: x0, y: -z1, width: w, height: h, class: "map-bg" })];
     const target = (() => {
       const i = currentPlanStep(); const p = i != null ? st.episode.plan[i] : null;
       return p ? p.split(" ").slice(1).join(" ") : null;
     })();
-    for (const o of known) {
+    const placed = [];  // label boxes already drawn: a label that would overlap one is left to the tooltip
+    const order = known.slice().sort((a, b) => (b.object_type === target) - (a.object_type === target));
+    for (const o of order) {
       const hit = o.object_type === target;
-      nodes.push(svg("circle", { cx: o.x, cy: -o.z, r: hit ? 0.12 : 0.07, class: hit ? "obj target" : "obj" }));
-      const label = svg("text", { x: o.x + 0.1, y: -o.z - 0.08, class: hit ? "label target" : "label" });
-      label.textContent = o.object_type;
-      nodes.push(label);
-      const title = svg("title", {}); title.textContent = `${o.object_id} (seen at step ${o.first_seen})`;
-      nodes[nodes.length - 2].appendChild(title);
+      const dot = svg("circle", { cx: o.x, cy: -o.z, r: (hit ? 0.9 : 0.5) * font, class: hit ? "obj target" : "obj" });
+      const title = svg("title", {}); title.textContent = `${o.object_type}: ${o.object_id} (seen at step ${o.first_seen})`;
+      dot.appendChild(title);
+      nodes.push(dot);
+      const box = { x: o.x + 0.7 * font, y: -o.z - 0.9 * font, w: 0.58 * font * o.object_type.length, h: 1.2 * font };
+      const free = !placed.some((b) => box.x < b.x + b.w && b.x < box.x + box.w && box.y < b.y + b.h && b.y < box.y + box.h);
+      if (hit || free) {
+        placed.push(box);
+        const label = svg("text", { x: box.x, y: box.y + box.h * 0.8, class: hit ? "label target" : "label",
+                                    "font-size": (hit ? 1.15 : 1) * font });
+        label.textContent = o.object_type;
+        nodes.push(label);
+      }
     }
-    if (pts.length > 1) nodes.push(svg("polyline", { points: pts.map((p) => `${p[0]},${-p[1]}`).join(" "), class: "path" }));
+    if (pts.length > 1) nodes.push(svg("polyline", { points: pts.map((p) => `${p[0]},${-p[1]}`).join(" "), class: "path",
+                                                     "stroke-width": font / 3 }));
     const pose = info ? info.pose : null;
     if (pose) {
       const a = (pose.rotation * Math.PI) / 180, x = pose.x, z = pose.z;
-      const tip = [x + 0.3 * Math.sin(a), z + 0.3 * Math.cos(a)];
-      const l = [x + 0.14 * Math.sin(a - 2.3), z + 0.14 * Math.cos(a - 2.3)];
-      const r = [x + 0.14 * Math.sin(a + 2.3), z + 0.14 * Math.cos(a + 2.3)];
+      const size = Math.max(0.3, 2.2 * font);
+      const tip = [x + size * Math.sin(a), z + size * Math.cos(a)];
+      const l = [x + 0.45 * size * Math.sin(a - 2.3), z + 0.45 * size * Math.cos(a - 2.3)];
+      const r = [x + 0.45 * size * Math.sin(a + 2.3), z + 0.45 * size * Math.cos(a + 2.3)];
       nodes.push(svg("polygon", { points: [tip, l, r].map((p) => `${p[0]},${-p[1]}`).join(" "), class: "agent" }));
     }
     ui.map.replaceChildren(...nodes);
@@ -210,8 +228,8 @@
       if (s.index < st.steps.length) return;  // already loaded with the replay
       st.steps.push(s);
       ui.log.appendChild(logRow(s));
-      st.episode.steps_taken = st.steps.length;
       setRange();
+      renderMetrics();
       if (ui.follow.checked) show(st.steps.length); else text(ui.counter, `Step ${Math.max(st.shown, 0)} / ${st.steps.length}`);
     });
     es.addEventListener("status", async (ev) => {
@@ -231,6 +249,7 @@
     if (st.subgoal == null && st.episode.live) st.subgoal = st.episode.step_index;
     renderStatus(); renderPlan(); renderReplans(); renderMetrics(); renderLog(); setRange();
     if (!st.episode.live) ui.follow.parentElement.hidden = true;
+    if (!st.episode.live && !st.steps.length) text(ui.waiting, "No frames: this episode ended before its first action.");
     if (first) {
       if (st.steps.length) {
         getJSON(`${st.frames}/0`).then((i) => { st.start = i.pose; drawMap(); }).catch(() => {});
