@@ -29,6 +29,6 @@ class OrchestratorSettings(ServiceSettings):
                                   description="folders the viewer lists evaluations from: each one, and each folder "
                                   "directly inside it, that holds a results.jsonl (JSON list in the environment)")
     viewer_replay_sessions: int = Field(8, ge=1, le=256, description="episodes the viewer keeps a replay open for")
-    viewer_kept_frames: int = Field(300, ge=1, le=1000, description="frames each replay keeps (a few kB each)")
+    viewer_kept_frames: int = Field(1000, ge=1, le=1000, description="frames each replay keeps (about 19 kB each)")
     downstream_timeout_s: float = 30.0
     downstream_retries: int = 2

@@ -128,7 +128,7 @@ def same_pose(a, b) -> bool:
 
 class ReplayCache:
     def __init__(self, simulator_for: Callable[[], Awaitable[Any]] | Any, *, max_sessions: int = 8,
-                 kept_frames: int = 300) -> None:
+                 kept_frames: int = 1000) -> None:
         self._simulator_for = simulator_for
         self._simulator = None
         self.max_sessions = max_sessions
