@@ -108,8 +108,8 @@ def test_start_an_episode_from_the_form_follow_it_live_then_replay_it(stack, pag
     assert page.locator("#log tr.current td").first.inner_text() == "3"
     assert page.locator("#map polygon.agent").count() == 1 and page.locator("#map circle.obj").count() > 0
     page.screenshot(path=artifacts / "03-replay-step-3.png", full_page=True)
-    info = httpx.get(f"{stack}/episodes/{episode_id}/frames/3").json()
-    assert info["diverged_at"] is None  # the replay reproduced the recorded poses
+    info = httpx.get(f"{stack}/episodes/{episode_id}/frames/{steps}").json()
+    assert info["diverged_at"] is None  # replaying the worker's actions reproduced every recorded pose and outcome
 
 
 def test_comparison_view_links_a_failed_episode_to_its_replay(stack, page, artifacts):
