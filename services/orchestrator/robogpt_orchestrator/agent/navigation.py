@@ -198,6 +198,23 @@ class Navigator:
             return None
         return lambda i, j, h: (i, j) in best
 
+    def coverage_goal(self, visited: set[tuple[int, int]], spacing: int = 6):
+        """A goal test for covering the room once the frontiers are gone: a free lattice point at least
+        `spacing` points (1.5 m) from every point looked around at; None when every free point is near one."""
+        i_lo, i_hi, j_lo, j_hi = self.bounds
+        seen = np.array(sorted(visited)) if visited else np.zeros((0, 2))
+        far: set[tuple[int, int]] = set()
+        for i in range(i_lo + 1, i_hi):
+            for j in range(j_lo + 1, j_hi):
+                if not self.free((i, j)) or (i, j) in self.bumped:
+                    continue
+                if len(seen) and np.min(np.abs(seen - (i, j)).max(axis=1)) < spacing:
+                    continue
+                far.add((i, j))
+        if not far:
+            return None
+        return lambda i, j, h: (i, j) in far
+
 
 def horizon_for(pose: Pose, target: tuple[float, float, float]) -> int:
     """The horizon (a multiple of 15 in [-30, 60]) that centres `target` vertically."""

@@ -25,6 +25,8 @@ from robogpt_orchestrator.agent.navigation import horizon_for, lattice_of
 from robogpt_orchestrator.agent.priors import receptacle_order
 
 REPLAN_EVERY = 6  # moves between refreshes of the map while walking
+MAX_BUMPS = 4  # failed moves before a walk to one target gives up
+MAX_WALK = 120  # actions one walk to one target may take
 SIMULATOR_ACTION = {
     PlanAction.OPEN: "OpenObject", PlanAction.CLOSE: "CloseObject", PlanAction.TOGGLE_ON: "ToggleObjectOn",
     PlanAction.TOGGLE_OFF: "ToggleObjectOff", PlanAction.SLICE: "SliceObject",
@@ -44,30 +46,34 @@ class Skills:
     focus: str | None = None  # object id Navigate reached
     placed: set[str] = field(default_factory=set)
     last_put: str | None = None
+    last_put_type: str | None = None
+    put_into: dict[str, str] = field(default_factory=dict)  # receptacle type -> the instance last put into
     visited: set[tuple[int, int]] = field(default_factory=set)
 
     # ---- navigation -----------------------------------------------------------------------------
     async def go_to(self, sighting: Sighting) -> bool:
         """Walk to a state that sees the sighting's cells, tilt at it; True if its type is then visible."""
         b = self.body
-        for _ in range(4):
+        bumps, start = 0, b.steps
+        while True:
             view = await b.map_view()
             points = b.target_points(view, sighting)
             path = self._path(view, points)
             if path is None:
                 return False
-            bumped = False
+            arrived = True
             for n, a in enumerate(path):
                 if not await b.act(a):
-                    bumped = True
+                    bumps += 1
+                    arrived = False
                     break
                 if a == "MoveAhead" and n >= REPLAN_EVERY and n % REPLAN_EVERY == 0 and len(path) - n > 2:
-                    bumped = True  # refresh the map and re-plan from here
+                    arrived = False  # refresh the map and re-plan from here (not a failure)
                     break
-            if not bumped:
+            if arrived:
                 break
-        else:
-            return False
+            if bumps >= MAX_BUMPS or b.steps - start >= MAX_WALK:
+                return False
         self.visited.add(lattice_of(b.observation.pose))
         want = horizon_for(b.observation.pose, sighting.xyz)
         await b.look_to(want)
@@ -97,11 +103,12 @@ class Skills:
 
     async def navigate(self, object_type: str) -> bool:
         b = self.body
-        exclude = self.placed if load_ontology().objects.get(object_type, None) and \
-            load_ontology().objects[object_type].pickupable else set()
+        exclude = self.placed if pickupable(object_type) else set()
         tried: set[int] = set()
         for _ in range(3):
             cands = [s for s in b.known(object_type, exclude) if id(s) not in tried]
+            used = self.put_into.get(object_type)  # a second object goes where the first went (pick two)
+            cands.sort(key=lambda s: s.object_id != used)
             if not cands:
                 break
             s = cands[0]
@@ -109,8 +116,8 @@ class Skills:
             if await self.go_to(s):
                 self._focus(object_type, s)
                 return True
-            if not b.visible(object_type):
-                b.forget(s)
+            if not b.visible(object_type) and (s.object_id is None or pickupable(object_type)):
+                b.forget(s)  # a movable thing may have moved; furniture seen by id stays where it is
         return False
 
     def _focus(self, object_type: str, s: Sighting) -> None:
@@ -147,7 +154,8 @@ class Skills:
             return True
         for _ in range(self.budget.frontier_visits):
             view = await b.map_view()
-            goal = b.nav.frontier_goal(view, b.observation.pose, self.visited)
+            goal = b.nav.frontier_goal(view, b.observation.pose, self.visited) or \
+                b.nav.coverage_goal(self.visited | {lattice_of(b.observation.pose)})
             path = b.nav.plan(b.observation.pose, goal) if goal else None
             if not path:
                 break
@@ -194,27 +202,32 @@ class Skills:
         fresh = [o for o in vis if o.object_id not in self.placed]
         return (fresh or vis or [None])[0]
 
-    def _receptacle(self) -> ObjectState | None:
+    def _receptacle(self, refused: set[str]) -> ObjectState | None:
+        """Where `Put` goes: the receptacle Navigate reached, else the nearest visible one that is open
+        (or cannot close) and accepts the held object."""
         b = self.body
         held = b.observation.held_object
         held_type = held.split("|")[0] if held else None
         onto = load_ontology()
         for o in b.observation.visible_objects:
-            if o.object_id == self.focus and o.receptacle:
+            if o.object_id == self.focus and o.receptacle and o.object_id not in refused:
                 return o
-        recs = [o for o in b.observation.visible_objects if o.receptacle and o.visible and o.object_id != held]
+        recs = [o for o in b.observation.visible_objects if o.receptacle and o.visible and o.object_id != held
+                and o.object_id not in refused and (o.is_open or not o.openable)]
         fitting = [o for o in recs if held_type and onto.accepts(o.object_type, held_type)]
         return min(fitting or recs, key=lambda o: o.distance, default=None)
 
     async def interact(self, step: PlanStep) -> bool:
         b = self.body
+        refused: set[str] = set()
         for attempt in range(2):
             if step.action is PlanAction.PUT:
-                target = self._receptacle()
+                target = self._receptacle(refused)
             else:
                 target = self._pick(step.object)
             if target is None:
-                if attempt == 0 and step.action is not PlanAction.PUT and await self.find(step.object):
+                if attempt == 0 and step.action is not PlanAction.PUT and \
+                        (await self._back_to_last_put(step.object) or await self.find(step.object)):
                     continue
                 return False
             if step.action is PlanAction.PICKUP:
@@ -226,9 +239,12 @@ class Skills:
                 if held is None:
                     return False
                 ok = await b.act("PutObject", receptacle=target.object_id)
+                if not ok:
+                    refused.add(target.object_id)
                 if ok:
+                    self.put_into[target.object_type] = target.object_id
                     self.placed.add(held)
-                    self.last_put = held
+                    self.last_put, self.last_put_type = held, step.object
             else:
                 if self._already(step.action, target):
                     return True
@@ -237,7 +253,24 @@ class Skills:
                 return True
         return False
 
+    async def _back_to_last_put(self, object_type: str) -> bool:
+        """Heat, cool and clean put the object somewhere and take it back: look at where it was put
+        (it is out of view, e.g. at the edge of an opened fridge) instead of searching for another one."""
+        if self.last_put is None or self.last_put_type != object_type:
+            return False
+        b = self.body
+        s = b.sightings.get(self.last_put) or next(
+            (x for x in b.sightings.values() if x.object_id == self.focus), None)
+        if s is None or not await self.go_to(Sighting(object_type, self.last_put, s.xyz, s.step)):
+            return False
+        return any(o.object_id == self.last_put for o in b.visible(object_type))
+
     @staticmethod
     def _already(action: PlanAction, o: ObjectState) -> bool:
         return {PlanAction.OPEN: o.is_open, PlanAction.CLOSE: not o.is_open,
                 PlanAction.TOGGLE_ON: o.is_toggled, PlanAction.TOGGLE_OFF: not o.is_toggled}.get(action, False)
+
+
+def pickupable(object_type: str) -> bool:
+    info = load_ontology().objects.get(object_type)
+    return bool(info and info.pickupable)
