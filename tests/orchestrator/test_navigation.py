@@ -93,3 +93,20 @@ def test_gt_perception_is_full_run_once_and_shown_twice(tmp_path):
         "success": True, "goal_conditions_met": 1, "goal_conditions_total": 1, "steps": 5, "expert_steps": 5}}) + "\n")
     summary = table(results, ["full", "gt-perception"])
     assert summary["gt-perception"] == summary["full"] and summary["full"]["sr"] == 1.0
+
+
+def test_exploration_goals_keep_their_distance_from_where_the_agent_looked_around():
+    view = view_with_wall()
+    view.grid[1] = 0  # nothing explored: every free point is a frontier
+    nav = Navigator(wall_margin=0.3)
+    start = Pose(x=-1.0, z=-1.0, rotation=0, horizon=30)
+    nav.update(view, start)
+    visited = {(-4, -4)}
+    frontier = nav.frontier_goal(view, start, visited)
+    assert frontier is not None
+    assert not frontier(-4, -3, 0) and not frontier(-2, -2, 0)  # within 1 m of the look-around point
+    assert frontier(-4, 0, 0)
+    cover = nav.coverage_goal(visited)
+    assert cover is not None and not cover(-4, 1, 0) and cover(-4, 2, 0)  # 1.5 m spacing
+    everywhere = {(i, j) for i in range(-8, 9, 3) for j in range(-8, 9, 3)}
+    assert nav.coverage_goal(everywhere) is None

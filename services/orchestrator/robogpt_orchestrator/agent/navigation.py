@@ -174,9 +174,10 @@ class Navigator:
 
         return is_goal
 
-    def frontier_goal(self, view: MapView, pose: Pose, visited: set[tuple[int, int]]):
-        """A goal test for exploration: a free lattice point (not visited) whose 1 m square is mostly
-        unexplored; None when no such point remains."""
+    def frontier_goal(self, view: MapView, pose: Pose, visited: set[tuple[int, int]], spacing: int = 4):
+        """A goal test for exploration: a free lattice point, `spacing` points (1 m) or more from every
+        point already looked around at, whose 1 m square is mostly unexplored; None when none remains."""
+        seen = np.array(sorted(visited)) if visited else np.zeros((0, 2))
         idx = view.channels["explored"]
         explored = view.grid[idx]
         i_lo, i_hi, j_lo, j_hi = self.bounds
@@ -185,7 +186,7 @@ class Navigator:
         k = int(round(0.5 / view.resolution))
         for i in range(i_lo + 1, i_hi):
             for j in range(j_lo + 1, j_hi):
-                if not self.free((i, j)) or (i, j) in visited:
+                if not self.free((i, j)) or (len(seen) and np.min(np.abs(seen - (i, j)).max(axis=1)) < spacing):
                     continue
                 c = int((i * GRID - view.origin[0]) / view.resolution + half)
                 r = int((j * GRID - view.origin[1]) / view.resolution + half)
