@@ -5,7 +5,10 @@ synthetic) at 24 poses, then applied in turn to one map with every large ALFRED 
 plus a goal family (C = 58). Printed: the map update alone (the issue's target: <= 20 ms), then
 the other per-frame work of POST /frames: decoding the frame's PNG/float32 payloads and the
 Redis state codec (zstd + packbits, both ways). With the `learned` extra installed it also times
-the learned backend (both networks, RGB -> classes + depth at 300 x 300; target <= 150 ms).
+the learned backend (both networks, RGB -> classes + depth at 300 x 300; target <= 150 ms) and the
+ultralytics backend's own pre- and post-processing (letterbox, NMS, masks) for the outputs of a
+640 x 640, 80-class YOLO-seg model (8400 anchors, 40 of them above conf; the model's own forward pass
+depends on the checkpoint and is not timed here).
 
     python bench/perception_map.py [--frames 24] [--repeat 5] [--no-learned]
 """
@@ -108,6 +111,9 @@ def main() -> None:
         learned_ms = time_learned(requests)
         if learned_ms:
             print(line("learned inference (seg + depth)", learned_ms, LEARNED_TARGET_MS))
+        decode_ms = time_yolo_decode()
+        if decode_ms:
+            print(line("ultralytics pre/post-processing", decode_ms))
 
 
 def time_learned(requests: list[FrameRequest]) -> list[float] | None:
@@ -124,6 +130,31 @@ def time_learned(requests: list[FrameRequest]) -> list[float] | None:
     for frame in frames * 3:
         t = time.perf_counter()
         backend.perceive(frame)
+        out.append((time.perf_counter() - t) * 1000)
+    return out
+
+
+def time_yolo_decode() -> list[float] | None:
+    try:
+        import torch
+        from robogpt_perception.backends.yolo_decode import decode, letterbox
+    except ImportError:
+        return None
+    torch.set_num_threads(1)
+    gen = torch.Generator().manual_seed(0)
+    nc, nm, n = 80, 32, 8400
+    preds = torch.zeros((1, 4 + nc + nm, n))
+    preds[0, :2] = torch.rand((2, n), generator=gen) * 640
+    preds[0, 2:4] = 20 + torch.rand((2, n), generator=gen) * 200
+    preds[0, 4 + torch.randint(0, nc, (40,), generator=gen), torch.randint(0, n, (40,), generator=gen)] = 0.9
+    preds[0, 4 + nc:] = torch.randn((nm, n), generator=gen)
+    protos = torch.randn((1, nm, 160, 160), generator=gen)
+    rgb = np.zeros((300, 300, 3), dtype=np.uint8)
+    out = []
+    for _ in range(20):
+        t = time.perf_counter()
+        _, box = letterbox(rgb, (640, 640))
+        decode(preds, protos, box, (300, 300), conf=0.25, iou=0.7, max_det=100)
         out.append((time.perf_counter() - t) * 1000)
     return out
 

@@ -20,8 +20,9 @@ from robogpt_perception.settings import PerceptionSettings
 from robogpt_shared import geometry as g
 from robogpt_shared.contracts.perception import FrameRequest
 
-# the committed weights give 0.985 pixel accuracy and 0.30 abs-rel on these 8 held-out frames
-ACCURACY_FLOOR = 0.9
+# the committed weights give 1.0 pixel accuracy, 1.0 mIoU and ~0.25 abs-rel on these 8 held-out frames
+ACCURACY_FLOOR = 0.95
+MIOU_FLOOR = 0.9
 ABS_REL_CEILING = 0.45
 
 
@@ -62,8 +63,15 @@ def test_committed_weights_segment_and_measure_held_out_frames(held_out_frames):
     abs_rel = float((np.abs(d.numpy()[ok] - held_out_frames.depth[ok]) / held_out_frames.depth[ok]).mean())
     assert accuracy > ACCURACY_FLOOR, accuracy
     assert abs_rel < ABS_REL_CEILING, abs_rel
+    present = np.unique(gt)
+    ious = [((labels.numpy() == k) & (gt == k)).sum() / ((labels.numpy() == k) | (gt == k)).sum() for k in present]
+    assert np.mean(ious) > MIOU_FLOOR, dict(zip(present, ious, strict=True))
+    # full resolution: objects of under 100 pixels are found too
+    small = [k for k in present if k and 0 < (gt == k).sum(axis=(1, 2)).max() < 100]
+    for k in small:
+        assert ((labels.numpy() == k) & (gt == k)).sum() > 0, model.classes()[k]
     # an untrained network of the same shape does much worse: the weights carry the skill
-    blank = model.TinyUNet(len(model.classes())).eval()
+    blank = model.PixelNet(len(model.classes())).eval()
     chance, _ = model.predict(blank, depth, torch.from_numpy(held_out_frames.rgb), (300, 300),
                               held_out_frames.horizons, held_out_frames.camera_heights)
     assert float((chance.numpy() == gt).mean()) < accuracy - 0.2

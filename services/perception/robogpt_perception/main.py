@@ -25,13 +25,18 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
     store = RedisMapStore(redis, prefix=settings.key_prefix, ttl_s=settings.map_ttl_s)
     backend = build_backend(
         settings.backend, threads=settings.learned_threads,
-        weights_dir=Path(settings.learned_weights_dir) if settings.learned_weights_dir else None,
+        weights_dir=Path(settings.learned_weights_dir) if settings.learned_weights_dir else None, settings=settings,
     )
     registry = CollectorRegistry()  # the service's own collectors, served beside the kit's on /metrics
     service = PerceptionService(settings, store, backend, PerceptionMetrics(registry))
 
     async def startup() -> None:
         await asyncio.to_thread(backend.warm_up)
+
+    async def model_loaded() -> None:
+        error = getattr(backend, "load_error", None)  # a backend that keeps its load failure (ultralytics)
+        if error is not None:
+            raise RuntimeError(f"{error.code}: {error.message}")
 
     async def shutdown() -> None:
         await redis.aclose()
@@ -41,7 +46,7 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
         version=__version__,
         settings=settings,
         routers=[build_router(service)],
-        readiness=[ReadinessCheck("redis", store.ping)],
+        readiness=[ReadinessCheck("redis", store.ping), ReadinessCheck("model", model_loaded)],
         startup=startup,
         shutdown=shutdown,
         description="Segmentation and depth into the episode's global semantic map (RoboSkill's eyes).",

@@ -14,9 +14,16 @@ class PerceptionSettings(ServiceSettings):
     redis_url: str = "redis://127.0.0.1:6379/0"
     key_prefix: str = "robogpt:perception:map:"
     map_ttl_s: int = Field(24 * 3600, ge=1)
-    backend: Literal["gt", "learned"] = "gt"
+    backend: Literal["gt", "learned", "ultralytics"] = "gt"
     learned_weights_dir: str | None = Field(None, description="default: the weights shipped in the package")
-    learned_threads: int = Field(1, ge=1, le=64)
+    learned_threads: int = Field(1, ge=1, le=64, description="torch threads of the learned and ultralytics backends")
+    # the ultralytics backend (backends/ultralytics.py): a TorchScript export of a segmentation model
+    ultralytics_model: str | None = Field(None, description="path of the *.torchscript checkpoint")
+    ultralytics_labels: str | None = Field(None, description="JSON map class name (or index) -> ontology type or null")
+    ultralytics_conf: float = Field(0.25, ge=0.0, le=1.0)
+    ultralytics_iou: float = Field(0.7, gt=0.0, le=1.0)
+    ultralytics_max_det: int = Field(100, ge=1, le=1000)
+    ultralytics_depth: Literal["auto", "frame", "learned"] = "auto"
     # the map (see docs/perception.md): M x M cells of `resolution` metres around the origin
     resolution: float = Field(0.05, gt=0.0)
     map_size: int = Field(480, ge=16, le=2048)

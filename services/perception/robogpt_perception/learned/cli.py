@@ -51,11 +51,12 @@ def eval_command(
     views: int = typer.Option(2, min=1, help="views per held-out world"),
     max_worlds: int = typer.Option(None, min=1, help="evaluate on the first N held-out worlds only"),
     threads: int = typer.Option(1, min=1),
+    rgb_noise: int = typer.Option(0, min=0, max=64, help="add uniform noise of +-N levels to the RGB (a probe)"),
 ) -> None:
     """mIoU, per-class IoU and depth abs-rel of the learned backend on held-out floor plans."""
     from robogpt_perception.learned.evaluate import evaluate
 
-    result = evaluate(weights, views_per_world=views, max_worlds=max_worlds, threads=threads)
+    result = evaluate(weights, views_per_world=views, max_worlds=max_worlds, threads=threads, rgb_noise=rgb_noise)
     if as_json:
         typer.echo(json.dumps(result, indent=2))
         return

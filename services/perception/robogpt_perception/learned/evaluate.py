@@ -3,6 +3,8 @@
 Frames: two views of every held-out world (floor plans whose number is a multiple of 5; none was
 trained on), rendered at the full 300 x 300, seed fixed. IoU per class over all frames together;
 mIoU over the classes present in the ground truth; abs-rel = mean |d - d*| / d* over all pixels.
+`rgb_noise` > 0 adds uniform integer noise in [-rgb_noise, rgb_noise] to every RGB value (seeded), a
+probe of how much the segmentation leans on the renderer's exact colours.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from robogpt_perception.learned.model import classes, load, predict
 
 
 def evaluate(weights_dir: Path | None = None, *, views_per_world: int = 2, seed: int = 1234,
-             max_worlds: int | None = None, threads: int = 1) -> dict:
+             max_worlds: int | None = None, threads: int = 1, rgb_noise: int = 0) -> dict:
     import torch
 
     from robogpt_perception.learned.data import build
@@ -24,6 +26,9 @@ def evaluate(weights_dir: Path | None = None, *, views_per_world: int = 2, seed:
     torch.set_num_threads(threads)
     seg, depth, card = load(weights_dir)
     data = build(held_out=True, views_per_world=views_per_world, seed=seed, side=None, max_worlds=max_worlds)
+    if rgb_noise > 0:
+        noise = np.random.default_rng(seed).integers(-rgb_noise, rgb_noise + 1, size=data.rgb.shape)
+        data.rgb = np.clip(data.rgb.astype(np.int16) + noise, 0, 255).astype(np.uint8)
     n_cls = len(classes())
     confusion = np.zeros((n_cls, n_cls), dtype=np.int64)
     abs_rel_sum, pixels, seconds = 0.0, 0, 0.0
@@ -48,6 +53,6 @@ def evaluate(weights_dir: Path | None = None, *, views_per_world: int = 2, seed:
         "pixel_accuracy": round(float(inter.sum() / confusion.sum()), 4),
         "depth_abs_rel": round(abs_rel_sum / max(pixels, 1), 4),
         "per_class_iou": dict(sorted(iou.items(), key=lambda kv: -kv[1])),
-        "ms_per_frame": round(1000 * seconds / max(len(data), 1), 1),
+        "ms_per_frame": round(1000 * seconds / max(len(data), 1), 1), "rgb_noise": rgb_noise,
         "weights": {"train_frames": card.get("train_frames"), "steps": card.get("steps")},
     }

@@ -1,6 +1,14 @@
-"""Two small fully convolutional U-Nets on 150 x 150 RGB (half the frame side): one gives class
-logits (background + every ontology type), the other log-depth. Outputs are at 75 x 75 and are
-upsampled to the frame. Weights live in `weights/` as safetensors (float16), beside a JSON card.
+"""Two small networks. Segmentation: `PixelNet`, a per-pixel MLP at the frame's full resolution
+that maps each pixel's colour (plus its Fourier features) to class logits (background + every
+ontology type); being a function of the colour alone it runs once per distinct colour of the
+frame, which is exactly the per-pixel result, at a fraction of the cost. Depth: a fully
+convolutional U-Net on 150 x 150 RGB (half the frame side) whose 75 x 75 log-depth is upsampled
+to the frame. Weights live in `weights/` as safetensors (float16), beside a JSON card.
+
+Why a per-pixel net suffices for segmentation here: the built-in simulator's box renderer paints
+every object in a colour fixed by its type (a hash of the type name, top faces at full colour,
+sides at 0.75, no shading or blending), so on its frames a pixel's colour determines its class.
+This does not transfer to photographs or AI2-THOR images, where context is needed.
 
 The depth network also sees the camera's ray geometry, which the robot knows from its pose: per
 pixel, the vertical component of the ray and the log of the planar depth at which the ray would
@@ -67,6 +75,48 @@ class TinyUNet(nn.Module):
         return self.head(u1)
 
 
+SEG_KIND = "pixel-mlp on colour + 5 Fourier octaves"
+PIXEL_OCTAVES = 5
+PIXEL_HIDDEN = 64
+
+
+class PixelNet(nn.Module):
+    """Class logits of single pixels from their colour: (P, 3) in [-1, 1] -> (P, classes)."""
+
+    def __init__(self, out_channels: int, hidden: int = PIXEL_HIDDEN, octaves: int = PIXEL_OCTAVES) -> None:
+        super().__init__()
+        self.octaves = octaves
+        self.mlp = nn.Sequential(nn.Linear(3 * (1 + 2 * octaves), hidden), nn.ReLU(inplace=True),
+                                 nn.Linear(hidden, hidden), nn.ReLU(inplace=True), nn.Linear(hidden, out_channels))
+
+    def features(self, x: torch.Tensor) -> torch.Tensor:
+        scaled = [x * (math.pi * 2**k) for k in range(self.octaves)]
+        return torch.cat([x, *(f(v) for v in scaled for f in (torch.sin, torch.cos))], 1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.mlp(self.features(x))
+
+
+def colour_codes(rgb: np.ndarray) -> np.ndarray:
+    """uint8 (..., 3) -> int64 (...) codes r << 16 | g << 8 | b."""
+    rgb = rgb.astype(np.int64)
+    return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
+
+
+def code_colours(codes: np.ndarray) -> torch.Tensor:
+    """int64 (P,) codes -> float (P, 3) colours in [-1, 1] (PixelNet's input)."""
+    rgb = np.stack([(codes >> 16) & 255, (codes >> 8) & 255, codes & 255], 1).astype(np.float32)
+    return torch.from_numpy(rgb).div(127.5).sub(1.0)
+
+
+def segment(pixel_net: PixelNet, rgb: np.ndarray) -> np.ndarray:
+    """Class index (N, H, W) int64 of every pixel of uint8 RGB (N, H, W, 3), at full resolution."""
+    unique, inverse = np.unique(colour_codes(rgb), return_inverse=True)
+    with torch.no_grad():
+        per_colour = pixel_net(code_colours(unique)).argmax(1).numpy()
+    return per_colour[inverse.reshape(rgb.shape[:-1])]
+
+
 def normalise(rgb: torch.Tensor) -> torch.Tensor:
     """uint8 (N, H, W, 3) -> float (N, 3, H, W) in [-1, 1]."""
     return rgb.permute(0, 3, 1, 2).float().div(127.5).sub(1.0)
@@ -112,7 +162,7 @@ def default_weights_dir() -> Path:
     return Path(str(resources.files("robogpt_perception.learned").joinpath("weights")))
 
 
-def save(seg: TinyUNet, depth: TinyUNet, out_dir: Path, card: dict) -> None:
+def save(seg: PixelNet, depth: TinyUNet, out_dir: Path, card: dict) -> None:
     from safetensors.torch import save_file
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -121,11 +171,12 @@ def save(seg: TinyUNet, depth: TinyUNet, out_dir: Path, card: dict) -> None:
                  if v.dtype.is_floating_point}
         save_file(state, str(out_dir / f"{name}.safetensors"))
     (out_dir / "card.json").write_text(json.dumps({**card, "classes": list(classes()), "widths": list(WIDTHS),
-                                                   "input_side": INPUT_SIDE, "depth_prior": PRIOR_KIND},
+                                                   "input_side": INPUT_SIDE, "depth_prior": PRIOR_KIND,
+                                                   "segmentation": SEG_KIND},
                                                   indent=2) + "\n")
 
 
-def load(weights_dir: Path | None = None) -> tuple[TinyUNet, TinyUNet, dict]:
+def load(weights_dir: Path | None = None) -> tuple[PixelNet, TinyUNet, dict]:
     from safetensors.torch import load_file
 
     weights_dir = weights_dir or default_weights_dir()
@@ -135,9 +186,11 @@ def load(weights_dir: Path | None = None) -> tuple[TinyUNet, TinyUNet, dict]:
     if card.get("depth_prior") != PRIOR_KIND:
         raise ValueError(f"the weights were trained with depth prior {card.get('depth_prior')!r}, "
                          f"not {PRIOR_KIND!r}: retrain")
+    if card.get("segmentation") != SEG_KIND:
+        raise ValueError(f"the weights hold segmentation {card.get('segmentation')!r}, not {SEG_KIND!r}: retrain")
     nets = []
-    for name, out, cin in (("segmentation", len(classes()), 3), ("depth", 1, 3 + PRIOR_CHANNELS)):
-        net = TinyUNet(out, tuple(card["widths"]), cin)
+    for name in ("segmentation", "depth"):
+        net = PixelNet(len(classes())) if name == "segmentation" else TinyUNet(1, tuple(card["widths"]), 3 + PRIOR_CHANNELS)
         state = {k: v.float() for k, v in load_file(str(weights_dir / f"{name}.safetensors")).items()}
         missing, unexpected = net.load_state_dict(state, strict=False)
         if unexpected or any(not k.endswith("num_batches_tracked") for k in missing):
@@ -147,17 +200,24 @@ def load(weights_dir: Path | None = None) -> tuple[TinyUNet, TinyUNet, dict]:
 
 
 @torch.no_grad()
-def predict(seg: TinyUNet, depth: TinyUNet, rgb: torch.Tensor, out_hw: tuple[int, int],
+def predict(seg: PixelNet, depth: TinyUNet, rgb: torch.Tensor, out_hw: tuple[int, int],
             horizons: Sequence[float], camera_heights: Sequence[float]) -> tuple[torch.Tensor, torch.Tensor]:
     """Class index (N, H, W) and depth in metres (N, H, W) at `out_hw` for uint8 RGB (N, h, w, 3)
     seen with these camera horizons (degrees) and eye heights (metres)."""
+    labels = torch.from_numpy(segment(seg, rgb.numpy()))  # at the frame's own resolution
+    if tuple(labels.shape[-2:]) != tuple(out_hw):
+        labels = F.interpolate(labels[:, None].float(), size=out_hw, mode="nearest")[:, 0].long()
+    return labels, predict_depth(depth, rgb, out_hw, horizons, camera_heights)
+
+
+@torch.no_grad()
+def predict_depth(depth: TinyUNet, rgb: torch.Tensor, out_hw: tuple[int, int], horizons: Sequence[float],
+                  camera_heights: Sequence[float]) -> torch.Tensor:
+    """Depth in metres (N, H, W) at `out_hw` for uint8 RGB (N, h, w, 3)."""
     x = normalise(rgb)
     if x.shape[-2:] != (INPUT_SIDE, INPUT_SIDE):
         x = F.interpolate(x, size=(INPUT_SIDE, INPUT_SIDE), mode="area")
     prior = ray_prior(horizons, camera_heights)
-    # classes: bilinear logits at the input side, argmax, then nearest to the frame (cheap: 119 channels)
-    logits = F.interpolate(seg(x), size=(INPUT_SIDE, INPUT_SIDE), mode="bilinear", align_corners=False)
-    labels = F.interpolate(logits.argmax(1, keepdim=True).float(), size=out_hw, mode="nearest")[:, 0].long()
     log_depth = log_depth_of(depth(depth_input(x, prior)), prior)[:, None]
     log_depth = F.interpolate(log_depth, size=out_hw, mode="bilinear", align_corners=False)[:, 0]
-    return labels, log_depth.exp().clamp(MIN_DEPTH, MAX_DEPTH)
+    return log_depth.exp().clamp(MIN_DEPTH, MAX_DEPTH)

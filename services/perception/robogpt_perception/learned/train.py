@@ -1,9 +1,10 @@
 """Train the `learned` backend's two networks on simulator frames (`robogpt train perception`).
 
-Random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam; the learning rate
+Segmentation first: PixelNet on the distinct colours of the training pixels (train_pixel_net,
+a few seconds). Depth: random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam; the learning rate
 warms up over the first 5% and then follows a cosine to zero over the run's progress, progress
 being the larger of steps done / steps planned and time spent / `minutes`, so a run cut short by
-its time budget still ends annealed. Class-balanced cross-entropy on classes, L1 on log-depth (the depth net sees the frame's floor prior, model.py). CPU, one thread
+its time budget still ends annealed; L1 on log-depth (the depth net sees the frame's floor prior, model.py). CPU, one thread
 by default. The result is written as safetensors + card.json (see model.py).
 """
 
@@ -20,8 +21,11 @@ import numpy as np
 from robogpt_perception.learned.model import (
     MIN_DEPTH,
     PRIOR_CHANNELS,
+    PixelNet,
     TinyUNet,
     classes,
+    code_colours,
+    colour_codes,
     depth_input,
     log_depth_of,
     normalise,
@@ -41,6 +45,8 @@ class TrainConfig:
     seed: int = 0
     threads: int = 1
     max_worlds: int | None = None
+    pixel_steps: int = 3000
+    pixel_lr: float = 3e-3
 
 
 def balanced_weights(labels: np.ndarray, n_classes: int, cap: float = 10.0):
@@ -61,9 +67,46 @@ def learning_rate(peak: float, progress: float, warmup: float = 0.05) -> float:
     return peak * 0.5 * (1 + math.cos(math.pi * min((progress - warmup) / (1 - warmup), 1.0)))
 
 
-def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print) -> dict:
+def colour_table(rgb: np.ndarray, labels: np.ndarray, n_classes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every distinct (colour code, class) pair of the frames, with its pixel count."""
+    pairs, counts = np.unique(colour_codes(rgb).ravel() * n_classes + labels.ravel(), return_counts=True)
+    return pairs // n_classes, pairs % n_classes, counts
+
+
+def train_pixel_net(rgb: np.ndarray, labels: np.ndarray, cfg: TrainConfig, log: Callable[[str], None]) -> tuple:
+    """Fit PixelNet on the training pixels. A pixel's input is its colour alone, so the pixels
+    collapse to their distinct (colour, class) pairs; each pair's loss is weighted by its pixel
+    count times the class-balancing weight, mixed half and half with a uniform weight per pair so
+    rare colours are learnt too. Full batch, Adam, cosine schedule."""
     import torch
     from torch.nn import functional as F
+
+    n = len(classes())
+    codes, cls, counts = colour_table(rgb, labels, n)
+    class_weight = balanced_weights(labels, n).numpy()
+    w = counts * class_weight[cls]
+    w = 0.5 * w / w.sum() + 0.5 / len(w)
+    x, y, w = code_colours(codes), torch.from_numpy(cls.astype(np.int64)), torch.tensor(w, dtype=torch.float32)
+    net = PixelNet(n)
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.pixel_lr)
+    loss = torch.tensor(0.0)
+    for step in range(cfg.pixel_steps):
+        for group in opt.param_groups:
+            group["lr"] = learning_rate(cfg.pixel_lr, step / cfg.pixel_steps)
+        loss = (F.cross_entropy(net(x), y, reduction="none") * w).sum()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    with torch.no_grad():
+        fit = float((net(x).argmax(1) == y).float().mean())
+    log(f"pixel net: {len(codes)} distinct colours of {len(np.unique(cls))} classes, "
+        f"weighted ce {float(loss.detach()):.4f}, colours fitted {fit:.3f}")
+    return net.eval(), {"colours": len(codes), "classes_seen": int(len(np.unique(cls))),
+                        "steps": cfg.pixel_steps, "weighted_ce": round(float(loss.detach()), 5), "colours_fitted": fit}
+
+
+def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print) -> dict:
+    import torch
 
     from robogpt_perception.learned.data import build
 
@@ -75,12 +118,12 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
         f"in {time.perf_counter() - start:.0f} s")
     rgb = torch.from_numpy(data.rgb)
     log_depth = torch.from_numpy(np.log(np.maximum(data.depth, MIN_DEPTH)))
-    labels = torch.from_numpy(data.labels.astype(np.int64))
-    class_weight = balanced_weights(data.labels, len(classes()))
+    t = time.perf_counter()
+    seg, pixel_card = train_pixel_net(data.rgb, data.labels, cfg, log)
+    log(f"pixel net trained in {time.perf_counter() - t:.0f} s")
     prior_all = ray_prior(data.horizons, data.camera_heights, data.rgb.shape[1])
-    seg, depth = TinyUNet(len(classes())), TinyUNet(1, in_channels=3 + PRIOR_CHANNELS)
-    params = list(seg.parameters()) + list(depth.parameters())
-    opt = torch.optim.Adam(params, lr=cfg.lr)
+    depth = TinyUNet(1, in_channels=3 + PRIOR_CHANNELS)
+    opt = torch.optim.Adam(depth.parameters(), lr=cfg.lr)
     steps_per_epoch = math.ceil(len(data) / cfg.batch)
     total = steps_per_epoch * cfg.epochs
     rng = np.random.default_rng(cfg.seed)
@@ -92,34 +135,30 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
     history = []
     for epoch in range(cfg.epochs):
         order = rng.permutation(len(data))
-        seg_sum = depth_sum = 0.0
+        depth_sum = 0.0
         for b in range(steps_per_epoch):
             idx = torch.from_numpy(order[b * cfg.batch:(b + 1) * cfg.batch])
             r0, c0 = (int(v) * 2 for v in rng.integers(0, (side - cfg.crop) // 2 + 1, 2))  # even: outputs align
             sl = (idx, slice(r0, r0 + cfg.crop), slice(c0, c0 + cfg.crop))
             x = normalise(rgb[sl])
             prior = prior_all[idx][..., sl[1], sl[2]]
-            y = labels[sl][:, ::2, ::2]
             z = log_depth[sl][:, ::2, ::2]
             if rng.random() < 0.5:
-                x, prior, y, z = x.flip(-1), prior.flip(-1), y.flip(-1), z.flip(-1)
-            seg_loss = F.cross_entropy(seg(x), y, weight=class_weight)
+                x, prior, z = x.flip(-1), prior.flip(-1), z.flip(-1)
             depth_loss = (log_depth_of(depth(depth_input(x, prior)), prior) - z).abs().mean()
             progress = max(step / total, (time.perf_counter() - train_start) / budget)
             for group in opt.param_groups:
                 group["lr"] = learning_rate(cfg.lr, progress)
             opt.zero_grad()
-            (seg_loss + depth_loss).backward()
+            depth_loss.backward()
             opt.step()
             step += 1
-            seg_sum += float(seg_loss.detach())
             depth_sum += float(depth_loss.detach())
             if progress >= 1.0:
                 break
         n = b + 1
-        history.append({"epoch": epoch + 1, "steps": n, "seg_loss": round(seg_sum / n, 4),
-                        "log_depth_l1": round(depth_sum / n, 4)})
-        log(f"epoch {epoch + 1}: ce {seg_sum / n:.3f}  log-depth L1 {depth_sum / n:.3f}  "
+        history.append({"epoch": epoch + 1, "steps": n, "log_depth_l1": round(depth_sum / n, 4)})
+        log(f"epoch {epoch + 1}: log-depth L1 {depth_sum / n:.3f}  "
             f"({time.perf_counter() - start:.0f} s)")
         if progress >= 1.0:
             if step < total:
@@ -128,7 +167,8 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
     card = {"trained_on": "robogpt_simulator box renderer; ALFRED train_sample500 + valid_seen scenes, "
                           "floor plans whose number is not a multiple of 5",
             "train_frames": len(data), "train_floor_plans": len(set(data.floor_plans)), "steps": step,
-            "seconds": round(time.perf_counter() - start), "config": asdict(cfg), "history": history}
+            "seconds": round(time.perf_counter() - start), "config": asdict(cfg), "pixel_net": pixel_card,
+            "history": history}
     save(seg.eval(), depth.eval(), out_dir, card)
     log(f"wrote {out_dir}")
     return card
