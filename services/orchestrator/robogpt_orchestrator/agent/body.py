@@ -18,6 +18,7 @@ from robogpt_shared.contracts.episode import StepRecord
 from robogpt_shared.contracts.perception import FrameResponse
 from robogpt_shared.contracts.simulator import Action, GoalStatus, ObjectState, Observation, StepResult
 
+from robogpt_orchestrator.agent.held import without_held
 from robogpt_orchestrator.agent.navigation import MapView, Navigator
 
 
@@ -56,7 +57,8 @@ class Body:
 
     # ---- perception ---------------------------------------------------------------------------
     async def perceive(self) -> FrameResponse:
-        frame = await self.perception.post_frame(self.map_id, frame_request(self.observation))
+        request = without_held(frame_request(self.observation), self.observation)
+        frame = await self.perception.post_frame(self.map_id, request)
         self.inventory, self.confirmed = list(frame.inventory), list(frame.confirmed)
         for o in frame.objects:
             if o.centroid is None or o.object_type == "Floor":

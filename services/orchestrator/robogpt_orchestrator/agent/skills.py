@@ -25,6 +25,7 @@ from robogpt_orchestrator.agent.navigation import horizon_for, lattice_of
 from robogpt_orchestrator.agent.priors import receptacle_order
 
 REPLAN_EVERY = 6  # moves between refreshes of the map while walking
+WALK_HORIZON = 30  # the camera's tilt while walking: maps the floor and furniture ahead (ALFRED starts at 30)
 MAX_BUMPS = 4  # failed moves before a walk to one target gives up
 MAX_WALK = 120  # actions one walk to one target may take
 SIMULATOR_ACTION = {
@@ -61,6 +62,9 @@ class Skills:
             path = self._path(view, points)
             if path is None:
                 return False
+            if "MoveAhead" in path and b.observation.pose.horizon != WALK_HORIZON:
+                await b.look_to(WALK_HORIZON)  # see the way ahead, not the floor at the feet
+                continue
             arrived = True
             for n, a in enumerate(path):
                 if not await b.act(a):
@@ -159,6 +163,7 @@ class Skills:
             path = b.nav.plan(b.observation.pose, goal) if goal else None
             if not path:
                 break
+            await b.look_to(WALK_HORIZON)
             for a in path:
                 if not await b.act(a):
                     break
