@@ -16,6 +16,7 @@ from functools import lru_cache
 import numpy as np
 from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, Pose, camera_position, camera_rotation, pixel_rays
 
+from robogpt_simulator.walls import wall_blocks
 from robogpt_simulator.world import CONTAINERS, World
 
 ROOM_MARGIN = 0.6
@@ -91,6 +92,26 @@ _ROOM_PALETTE = np.array([[164, 160, 152], [140, 115, 90], [235, 235, 235], [205
 _CORNERS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=np.float64)
 
 
+def _draw_walls(world: World, origin, inv, pose, camera: Camera, depth: np.ndarray, rgb: np.ndarray) -> None:
+    """The floor plan's wall blocks (robogpt_simulator.walls), in the walls' colour; segmentation 0."""
+    blocks = wall_blocks(world, ROOM_HEIGHT)
+    if not blocks:
+        return
+    lo_all = np.array([b[0] for b in blocks])
+    hi_all = np.array([b[1] for b in blocks])
+    corners = lo_all[:, None, :] + (hi_all - lo_all)[:, None, :] * _CORNERS[None]
+    for lo, hi, rect in zip(lo_all, hi_all, _pixel_rects(corners, pose, camera)):
+        if rect is None:
+            continue
+        r0, r1, c0, c1 = rect
+        t_in, t_out = _enter_exit(origin, inv, lo, hi, slice(r0, r1), slice(c0, c1))
+        region = depth[r0:r1, c0:c1]
+        mask = (t_out >= t_in) & (t_in > NEAR) & (t_in < region)
+        if mask.any():
+            region[mask] = t_in[mask]
+            rgb[r0:r1, c0:c1][mask] = _ROOM_PALETTE[0]
+
+
 def render_frames(world: World, camera: Camera = DEFAULT_CAMERA):
     """(rgb uint8 HxWx3, depth float32 HxW, segmentation int32 HxW, {instance: objectId})."""
     pose = world.agent.pose()
@@ -111,6 +132,7 @@ def render_frames(world: World, camera: Camera = DEFAULT_CAMERA):
     rgb = _ROOM_PALETTE[code]
     seg = np.zeros((h, w), dtype=np.int32)
     ids: dict[int, str] = {}
+    _draw_walls(world, origin, inv, pose, camera, depth, rgb)
     objs = [o for o in world.live() if not world.enclosed(o)]
     if not objs:
         return rgb, depth.astype(np.float32), seg, ids

@@ -10,6 +10,7 @@ import numpy as np
 
 from robogpt_simulator.render import type_colour
 from robogpt_simulator.scene import GRID
+from robogpt_simulator.walls import wall_blocks
 from robogpt_simulator.world import World
 
 PX_PER_M = 40
@@ -28,6 +29,8 @@ def topdown_image(world: World) -> np.ndarray:
     half = GRID / 2
     for cx, cz in world.floor_plan.reachable | world.extra_cells:
         cv2.rectangle(img, px(cx * GRID - half, cz * GRID + half), px(cx * GRID + half, cz * GRID - half), (225, 225, 225), -1)
+    for lo, hi in wall_blocks(world, 1.0):
+        cv2.rectangle(img, px(lo[0], hi[2]), px(hi[0], lo[2]), (150, 150, 150), -1)
     for o in sorted(world.live(), key=lambda o: (not o.fixed, o.box.lo[1])):
         colour = (90, 90, 90) if o.fixed else tuple(int(c) for c in type_colour(o.object_type))
         cv2.rectangle(img, px(o.box.lo[0], o.box.hi[2]), px(o.box.hi[0], o.box.lo[2]), colour, -1 if not o.fixed else 1)
