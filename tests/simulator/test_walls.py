@@ -29,12 +29,12 @@ def test_blocks_cover_only_unreachable_cells_and_leave_the_lattice_beside_them_c
         for i in range(i_lo, i_hi + 1):
             for j in range(j_lo, j_hi + 1):
                 assert (i, j) not in reachable
-    for i, j in reachable:  # no reachable lattice point within 0.15 m of a block
+    for i, j in reachable:  # no reachable lattice point within 0.2 m of a block (a 0.15 m clearance on a 5 cm map)
         x, z = i * GRID, j * GRID
         for lo, hi in blocks:
             dx = max(lo[0] - x, 0, x - hi[0])
             dz = max(lo[2] - z, 0, z - hi[2])
-            assert np.hypot(dx, dz) > 0.15
+            assert np.hypot(dx, dz) >= 0.2 - 1e-9
 
 
 def test_a_block_in_view_stops_the_rays_and_counts_as_room_in_the_segmentation():

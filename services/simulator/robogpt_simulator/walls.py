@@ -6,8 +6,9 @@ area's bounding box and only objects are drawn. Without this, an agent sees open
 MoveAhead then fails: an invisible wall. Every unreachable 0.25 m cell inside the bounding box that
 lies more than `FURNITURE_CLEARANCE` from the footprint of every fixed object (furniture accounts
 for the cells near it) becomes a floor-to-ceiling block; adjacent cells merge into rectangles. A
-block reaches `HALF` past its cells' centres, so the lattice points beside it stay clear of a
-0.15 m clearance around the block's faces (0.25 - HALF > 0.15).
+block reaches `HALF` past its cells' centres towards open floor, so the lattice points beside it
+stay clear of a 0.15 m clearance even on a 5 cm map (0.25 - HALF - 0.025 > 0.15), and half a cell
+towards a neighbouring block, so walls have no slits.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from robogpt_simulator.scene import GRID
 from robogpt_simulator.world import World
 
 FURNITURE_CLEARANCE = 0.3
-HALF = 0.075
+HALF = 0.05
 _CACHE: dict[str, list[tuple[tuple[float, float, float], tuple[float, float, float]]]] = {}
 
 
@@ -47,8 +48,19 @@ def _blocks(world: World, height: float):
                    b.lo[2] - FURNITURE_CLEARANCE <= z <= b.hi[2] + FURNITURE_CLEARANCE for b in furniture):
                 continue
             wall[i - i0, j - j0] = True
-    return [((a * GRID - HALF, 0.0, c * GRID - HALF), (b * GRID + HALF, height, d * GRID + HALF))
-            for a, b, c, d in _rectangles(wall, i0, j0)]
+    def reach(cells: np.ndarray) -> float:  # how far a side goes: to meet the next block, or HALF
+        return GRID / 2 if cells.size and cells.all() else HALF
+
+    def side(i_lo: int, i_hi: int, j_lo: int, j_hi: int) -> np.ndarray:
+        if i_lo < i0 or j_lo < j0 or i_hi > i1 or j_hi > j1:
+            return np.zeros(0, bool)
+        return wall[i_lo - i0:i_hi - i0 + 1, j_lo - j0:j_hi - j0 + 1]
+
+    out = []
+    for a, b, c, d in _rectangles(wall, i0, j0):
+        out.append(((a * GRID - reach(side(a - 1, a - 1, c, d)), 0.0, c * GRID - reach(side(a, b, c - 1, c - 1))),
+                    (b * GRID + reach(side(b + 1, b + 1, c, d)), height, d * GRID + reach(side(a, b, d + 1, d + 1)))))
+    return out
 
 
 def _rectangles(mask: np.ndarray, i0: int, j0: int) -> list[tuple[int, int, int, int]]:
