@@ -36,8 +36,9 @@ SIMULATOR_ACTION = {
 
 @dataclass
 class SearchBudget:
-    receptacle_visits: int = 8
-    frontier_visits: int = 8
+    receptacle_visits: int = 12
+    per_type: int = 3
+    frontier_visits: int = 10
 
 
 @dataclass
@@ -49,7 +50,7 @@ class Skills:
     last_put: str | None = None
     last_put_type: str | None = None
     put_into: dict[str, str] = field(default_factory=dict)  # receptacle type -> the instance last put into
-    visited: set[tuple[int, int]] = field(default_factory=set)
+    looked: set[tuple[int, int]] = field(default_factory=set)  # lattice points the agent looked around at
 
     # ---- navigation -----------------------------------------------------------------------------
     async def go_to(self, sighting: Sighting) -> bool:
@@ -78,7 +79,6 @@ class Skills:
                 break
             if bumps >= MAX_BUMPS or b.steps - start >= MAX_WALK:
                 return False
-        self.visited.add(lattice_of(b.observation.pose))
         want = horizon_for(b.observation.pose, sighting.xyz)
         await b.look_to(want)
         for h in (want, want + 15, want - 15, want + 30, want - 30):
@@ -143,7 +143,7 @@ class Skills:
         info = load_ontology().objects.get(object_type)
         order = receptacle_order(object_type) if info is None or info.pickupable else []  # furniture: explore
         for recep in order:
-            for s in b.known(recep):
+            for s in b.known(recep)[:self.budget.per_type]:  # a row of six drawers must not eat the budget
                 if visits >= self.budget.receptacle_visits:
                     break
                 if s.object_id in seen_ids:
@@ -151,15 +151,15 @@ class Skills:
                 seen_ids.add(s.object_id or str(id(s)))
                 visits += 1
                 if await self.go_to(s):
-                    await self._peek(recep, object_type)
+                    await self._peek(recep, object_type, s.object_id)
                 if b.known(object_type, exclude):
                     return True
         if await self._look_around(object_type, exclude):
             return True
         for _ in range(self.budget.frontier_visits):
             view = await b.map_view()
-            goal = b.nav.frontier_goal(view, b.observation.pose, self.visited) or \
-                b.nav.coverage_goal(self.visited | {lattice_of(b.observation.pose)})
+            goal = b.nav.frontier_goal(view, b.observation.pose, self.looked) or \
+                b.nav.coverage_goal(self.looked)
             path = b.nav.plan(b.observation.pose, goal) if goal else None
             if not path:
                 break
@@ -167,7 +167,6 @@ class Skills:
             for a in path:
                 if not await b.act(a):
                     break
-            self.visited.add(lattice_of(b.observation.pose))
             if await self._look_around(object_type, exclude):
                 return True
         return bool(b.known(object_type, exclude))
@@ -175,6 +174,7 @@ class Skills:
     async def _look_around(self, object_type: str, exclude: set[str]) -> bool:
         """Spin once at eye level and once looking down, stopping when the object is sighted."""
         b = self.body
+        self.looked.add(lattice_of(b.observation.pose))
         for horizon in (0, 45):
             await b.look_to(horizon)
             for _ in range(4):
@@ -183,10 +183,11 @@ class Skills:
                     return True
         return False
 
-    async def _peek(self, recep: str, object_type: str) -> bool:
-        """Open a closed container in view to look inside; close it again if the object is not there."""
+    async def _peek(self, recep: str, object_type: str, object_id: str | None = None) -> bool:
+        """Open the closed container walked to (else the nearest in view) to look inside; close it again
+        if the object is not there."""
         b = self.body
-        for o in b.visible(recep):
+        for o in sorted(b.visible(recep), key=lambda o: o.object_id != object_id):
             if o.openable and not o.is_open:
                 if await b.act("OpenObject", object_id=o.object_id):
                     if b.known(object_type, self.placed):
