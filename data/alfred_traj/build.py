@@ -51,7 +51,8 @@ def trim(traj: dict, traj_id: str) -> dict:
             "high_pddl": [{"high_idx": h["high_idx"], "discrete_action": h["discrete_action"]}
                           for h in traj["plan"]["high_pddl"]],
         },
-        "turk_annotations": {"anns": [{"task_desc": a["task_desc"]} for a in traj["turk_annotations"]["anns"]]},
+        "turk_annotations": {"anns": [{"task_desc": a["task_desc"], "high_descs": a.get("high_descs", [])}
+                                      for a in traj["turk_annotations"]["anns"]]},
     }
 
 

@@ -123,3 +123,23 @@ async def test_an_instruction_the_planner_rejects_fails_the_episode_with_the_pla
     final = await store.get(state.episode_id)
     assert final.status is EpisodeStatus.FAILED and final.failure.code == "unplannable_instruction"
     assert final.metrics is None and final.plan == []
+
+
+async def test_step_instructions_reach_the_planner():
+    from robogpt_orchestrator.runner import make_plan
+    from robogpt_shared.contracts.plan import PlanStep
+    from robogpt_shared.contracts.planner import PlanResponse
+
+    seen = []
+
+    class Planner:
+        async def plan(self, request):
+            seen.append(request)
+            return PlanResponse(subgoals=[], plan=[PlanStep(action="Navigate", object="Mug")], backend="robo",
+                                model="m", latency_ms=1.0)
+
+    class Bundle:
+        planner = Planner()
+
+    await make_plan(Bundle(), "Put a mug in the sink.", "robo", ["Walk to the mug.", "Pick it up."])
+    assert seen[0].steps == ["Walk to the mug.", "Pick it up."] and seen[0].backend == "robo"

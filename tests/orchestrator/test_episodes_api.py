@@ -44,6 +44,14 @@ def test_create_enqueue_get_list_cancel(client, redis_url, prefix):
     assert (r.status_code, r.json()["error"]["code"]) == (409, "episode_finished")
 
 
+def test_step_instructions_are_kept_with_the_episode(client):
+    steps = ["Turn around and walk to the sink.", "Pick up the mug.", "Put the mug in the sink."]
+    r = client.post("/episodes", json={"instruction": "Put a mug in the sink.", "step_instructions": steps,
+                                       "task": TASK})
+    got = client.get(f"/episodes/{r.json()['episode_id']}").json()
+    assert got["step_instructions"] == steps
+
+
 def test_idempotency_key_gives_one_episode(client, redis_url, prefix):
     body = {"instruction": "slice a tomato", "task": TASK}
     first = client.post("/episodes", json=body, headers={"Idempotency-Key": "k-1"})
@@ -64,6 +72,8 @@ def test_idempotency_key_gives_one_episode(client, redis_url, prefix):
         {"instruction": "a", "task": {"kind": "nope"}},
         {"instruction": "a", "task": TASK, "options": {"max_steps": 5000}},
         {"instruction": "a", "task": TASK, "extra": True},
+        {"instruction": "a", "task": TASK, "step_instructions": ["go to the sink", "  "]},
+        {"instruction": "a", "task": TASK, "step_instructions": ["x"] * 65},
     ],
 )
 def test_bad_input_is_4xx_and_writes_nothing(client, redis_url, prefix, body):

@@ -110,3 +110,12 @@ def test_exploration_goals_keep_their_distance_from_where_the_agent_looked_aroun
     assert cover is not None and not cover(-4, 1, 0) and cover(-4, 2, 0)  # 1.5 m spacing
     everywhere = {(i, j) for i in range(-8, 9, 3) for j in range(-8, 9, 3)}
     assert nav.coverage_goal(everywhere) is None
+
+
+def test_with_steps_items_carry_the_annotations_step_by_step_instructions():
+    from robogpt_orchestrator.evaluation import load_items
+
+    plain = next(load_items([], "valid_seen"))
+    stepped = next(load_items([], "valid_seen", with_steps=True))
+    assert plain.steps is None and plain.key == stepped.key and plain.instruction == stepped.instruction
+    assert stepped.steps and all(isinstance(s, str) and s.strip() for s in stepped.steps)

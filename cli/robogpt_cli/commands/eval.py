@@ -30,6 +30,9 @@ def episodes(
     every: Annotated[int, typer.Option(min=1, help="every N-th item only (an even sample of a sorted split)")] = 1,
     out: Annotated[Path, typer.Option(help="results folder (results.jsonl, table.md, table.json, table.png); "
                                            "a rerun resumes")] = Path("eval-out"),
+    with_steps: Annotated[bool, typer.Option("--with-steps", help="plan from the goal and the annotation's "
+                                                                  "step-by-step instructions (ALFRED's high + "
+                                                                  "low-level setting); use its own --out")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print the JSON summary only")] = False,
 ) -> None:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
@@ -43,7 +46,7 @@ def episodes(
         raise typer.BadParameter(f"unknown ablation(s) {unknown}; known: {list(ABLATIONS)}")
     if not paths and not split:
         raise typer.BadParameter("give PATH... or --split")
-    items = list(load_items(paths or [], split))[::every]
+    items = list(load_items(paths or [], split, with_steps=with_steps))[::every]
     if limit:
         items = items[:limit]
     redis = EmbeddedRedis(data_dir=out / "redis", appendonly=False).start()

@@ -37,20 +37,33 @@ class Item:
     key: str
     task: dict[str, Any]
     instruction: str | None
+    steps: list[str] | None = None  # step-by-step instructions, with --with-steps
 
 
-def _alfred_item(key: str, traj: dict[str, Any], instruction: str | None = None) -> Item:
+def step_instructions(traj: dict[str, Any], index: int = 0) -> list[str] | None:
+    """The annotation's step-by-step instructions (`high_descs`), None when it has none."""
+    anns = (traj.get("turk_annotations") or {}).get("anns") or []
+    if not anns:
+        return None
+    steps = [d.strip() for d in anns[min(index, len(anns) - 1)].get("high_descs") or [] if d and d.strip()]
+    return steps[:64] or None
+
+
+def _alfred_item(key: str, traj: dict[str, Any], instruction: str | None = None, *, with_steps: bool = False,
+                 task: dict[str, Any] | None = None) -> Item:
     from robogpt_orchestrator.tasks import _annotation
 
-    return Item(key, {"kind": "alfred", "traj_data": traj}, instruction or _annotation(traj, 0))
+    return Item(key, task or {"kind": "alfred", "traj_data": traj}, instruction or _annotation(traj, 0),
+                step_instructions(traj) if with_steps else None)
 
 
-def load_items(paths: list[str], split: str | None = None) -> Iterator[Item]:
+def load_items(paths: list[str], split: str | None = None, *, with_steps: bool = False) -> Iterator[Item]:
+    """Evaluation items; `with_steps` adds each ALFRED annotation's step-by-step instructions."""
     from robogpt_simulator.dataset import find_trajectory, iter_traj_files, load_split
 
     if split:
         for tid, row in sorted(load_split(split).items()):
-            yield Item(tid, {"kind": "alfred", "trajectory": tid}, _alfred_item(tid, row).instruction)
+            yield _alfred_item(tid, row, with_steps=with_steps, task={"kind": "alfred", "trajectory": tid})
     for raw in paths:
         path = Path(raw)
         if path.suffix == ".jsonl":
@@ -63,12 +76,12 @@ def load_items(paths: list[str], split: str | None = None) -> Iterator[Item]:
                                row["instruction"])
                 else:
                     traj = find_trajectory(row["trajectory"])
-                    yield Item(row.get("id", row["trajectory"]), {"kind": "alfred", "trajectory": row["trajectory"]},
-                               row.get("instruction") or _alfred_item("", traj).instruction)
+                    yield _alfred_item(row.get("id", row["trajectory"]), traj, row.get("instruction"),
+                                       with_steps=with_steps, task={"kind": "alfred", "trajectory": row["trajectory"]})
             continue
         for name, traj in iter_traj_files(path):
             if isinstance(traj, dict):
-                yield _alfred_item(str(traj.get("id") or name), traj)
+                yield _alfred_item(str(traj.get("id") or name), traj, with_steps=with_steps)
 
 
 # ---- one process's side ----------------------------------------------------------------------------
@@ -115,8 +128,9 @@ async def _run(item: Item, ablation: str) -> dict[str, Any]:
 
     options = {**ABLATIONS[ablation], "max_steps": 1000, "max_failures": 10, "seed": 0}
     state = EpisodeState(episode_id=f"eval-{abs(hash((item.key, ablation)))}", instruction=item.instruction or "",
-                         task=item.task, options=options)
-    row: dict[str, Any] = {"key": item.key, "ablation": ablation, "instruction": state.instruction, "options": options}
+                         step_instructions=item.steps or [], task=item.task, options=options)
+    row: dict[str, Any] = {"key": item.key, "ablation": ablation, "instruction": state.instruction,
+                           "step_instructions": state.step_instructions, "options": options}
     steps: list[list[Any]] = []
 
     async def record(step: StepRecord) -> None:

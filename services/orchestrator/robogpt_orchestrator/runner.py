@@ -34,11 +34,11 @@ class EpisodeResult:
     outcome: Outcome | None = None
 
 
-async def make_plan(downstream: Downstream, instruction: str, backend: str) -> list:
+async def make_plan(downstream: Downstream, instruction: str, backend: str, steps: list[str] | None = None) -> list:
     try:
-        response = await downstream.planner.plan(PlanRequest(instruction=instruction, backend=backend))
-    except Unavailable:
-        response = await downstream.planner.plan(PlanRequest(instruction=instruction))  # its default / fallback
+        response = await downstream.planner.plan(PlanRequest(instruction=instruction, steps=steps, backend=backend))
+    except Unavailable:  # its default / fallback
+        response = await downstream.planner.plan(PlanRequest(instruction=instruction, steps=steps))
     if not response.plan:
         raise PlanRejected("the planner produced no plan for this instruction", detail={"instruction": instruction[:300]})
     return list(response.plan)
@@ -49,7 +49,8 @@ async def run_task(downstream: Downstream, state: EpisodeState, data_dirs: list[
                    on_plan: Callable[[list], Awaitable[None]] | None = None) -> EpisodeResult:
     opts = state.options
     task = resolve_task(state.task, data_dirs, seed=int(opts.get("seed", 0)))
-    plan = await make_plan(downstream, state.instruction, opts.get("planner_backend", "robo"))
+    plan = await make_plan(downstream, state.instruction, opts.get("planner_backend", "robo"),
+                           state.step_instructions or None)
     if on_plan is not None:
         await on_plan(plan)
     reset = await downstream.simulator.reset(task.reset)

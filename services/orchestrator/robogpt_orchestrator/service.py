@@ -58,6 +58,7 @@ class EpisodeService:
         state = EpisodeState(
             episode_id=episode_id,
             instruction=request.instruction,
+            step_instructions=list(request.step_instructions or []),
             task=request.task.model_dump(mode="json"),
             options=request.options.model_dump(mode="json"),
         )

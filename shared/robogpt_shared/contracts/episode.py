@@ -80,6 +80,7 @@ class EpisodeState(Contract):
     revision: int = Field(default=0, ge=0)
     status: EpisodeStatus = EpisodeStatus.QUEUED
     instruction: str
+    step_instructions: list[str] = Field(default_factory=list)
     task: dict[str, Any] = Field(default_factory=dict)
     options: dict[str, Any] = Field(default_factory=dict)
     plan: list[PlanStep] = Field(default_factory=list)

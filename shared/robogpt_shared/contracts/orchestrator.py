@@ -46,7 +46,11 @@ class EpisodeOptions(Contract):
 
 
 class CreateEpisodeRequest(Contract):
+    """`step_instructions`: optional step-by-step instructions, passed to the planner with the goal
+    (ALFRED's "goal + step-by-step" setting, as its trajectories' `high_descs`)."""
+
     instruction: Instruction
+    step_instructions: list[Instruction] | None = Field(default=None, max_length=64)
     task: Annotated[AlfredTask | ProceduralTask, Field(discriminator="kind")]
     options: EpisodeOptions = Field(default_factory=EpisodeOptions)
 
@@ -60,6 +64,7 @@ class EpisodeResponse(Contract):
     episode_id: str
     status: EpisodeStatus
     instruction: str
+    step_instructions: list[str]
     task: dict[str, Any]
     options: dict[str, Any]
     plan: list[PlanStep]
