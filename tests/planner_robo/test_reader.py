@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 import torch
 from robogpt_planner.dataset.validator import validate
-from robogpt_planner.model.decode import NoValidPlan, decode, fuse
+from robogpt_planner.model.decode import NoValidPlan, _decode, alfred_like, decode, fuse
+from robogpt_planner.model.fusion import Fusion, mix, template_prior
 from robogpt_planner.model.network import NetConfig
-from robogpt_planner.model.predictor import RoboModel
+from robogpt_planner.model.predictor import RoboModel, one_sentence
 from robogpt_planner.model.program import MRECEPS, TASKS, slot_sizes, vocab
 from robogpt_planner.model.reader import READER_SLOTS, ReaderConfig, SlotReader
 from robogpt_planner.model.train import TrainConfig, train
@@ -68,24 +69,45 @@ def sure(n: int, i: int) -> np.ndarray:
     return out
 
 
-def test_a_confident_reader_sets_the_first_goal_and_the_plan_stays_valid() -> None:
+def test_a_confident_prior_sets_an_alfred_first_goal_and_leaves_programs_alone() -> None:
     v, sizes = vocab(), slot_sizes()
     prior = {"task": sure(sizes["task"], TASKS.index(TaskType.PICK_AND_PLACE_WITH_MOVABLE_RECEP.value)),
              "object": sure(sizes["object"], v.index("Pencil")), "sliced": sure(2, 0),
              "parent": sure(sizes["parent"], v.index("Desk")), "mrecep": sure(sizes["mrecep"], MRECEPS.index("Mug")),
              "toggle": sure(sizes["toggle"], 0)}
     want = Goal(TaskType.PICK_AND_PLACE_WITH_MOVABLE_RECEP, "Pencil", "Desk", mrecep="Mug")
-    for seed in range(4):
+    steered = kept = 0
+    for seed in range(12):
         net = random_net(seed)
         states = np.random.default_rng(seed).normal(size=(12, 384)).astype(np.float32)
         try:
-            out = decode(net, states, prior, 0.95)
+            plain = decode(net, states)
         except NoValidPlan:
             continue
-        first = out.goals[0]  # the reader's slots; count and container stay the decoder's
+        try:
+            fused = _decode(net, states, prior, 0.95)  # the fused reading itself
+        except NoValidPlan:  # a later goal of the random program breaks a rule: the plain plan stands
+            assert decode(net, states, prior, 0.95) == plain
+            continue
+        first = fused.goals[0]  # the prior's slots; count and container stay the decoder's
         assert (first.task_type, first.object, first.parent, first.mrecep, first.sliced) == (
             want.task_type, want.object, want.parent, want.mrecep, want.sliced)
-        assert validate(out.steps) is None
+        assert validate(fused.steps) is None
+        steered += 1
+        out = decode(net, states, prior, 0.95)
+        if not alfred_like(plain) or not alfred_like(fused):  # a program, not one ALFRED goal: the decoder's own
+            assert out == plain
+            kept += 1
+        else:
+            assert out == fused
+    assert steered and kept
+
+
+def test_only_one_sentence_goals_are_fused() -> None:
+    assert one_sentence("Put a washed mug in the coffee maker.")
+    assert one_sentence("put two pencils on the desk, then look at the clock")
+    assert not one_sentence("The apple has already been cut into slices. Put one slice in the fridge.")
+    assert not one_sentence("There is no sink; rinse the soap in the tub.")
 
 
 def run(work: Path, data: Path, encoder, stop_at: int | None = None) -> SlotReader:
@@ -123,28 +145,60 @@ def test_readers_round_trip_and_the_model_uses_them(tmp_path: Path, tiny_dataset
     train(tiny_dataset, tmp_path / "cache", out, tmp_path / "work", encoder=encoder, log=lambda _: None,
           cfg=TrainConfig(seed=0, epochs=1, batch_size=8, warmup_steps=2, threads=1, max_steps=4),
           net_cfg=NetConfig(d_model=64, n_heads=2, n_layers=1, d_ff=128, d_kv=32))
-    assert load_readers(out) == {}
+    assert load_readers(out) == ({}, {})
     reader = SlotReader(ReaderConfig(n_layers=2))
     reader.init_from_minilm(encoder.model.state_dict())
     reader.eval()
-    save_readers({"goal": (reader, 0.6, {"steps": 0})}, out)
+    fusion = {"goal": Fusion(alpha=0.6, reader_share=1.0), "steps": Fusion(alpha=0.5, reader_share=0.0)}
+    save_readers({"goal": (reader, {"steps": 0})}, fusion, out)
     assert (out / READERS).exists()
-    loaded = load_readers(out)
-    assert set(loaded) == {"goal"} and loaded["goal"][1] == 0.6
-    a, b = reader.state_dict(), loaded["goal"][0].state_dict()
+    readers, loaded_fusion = load_readers(out)
+    assert set(readers) == {"goal"} and loaded_fusion == fusion
+    a, b = reader.state_dict(), readers["goal"].state_dict()
     assert all(torch.allclose(a[k].float(), b[k], atol=1e-2, rtol=1e-2) for k in a)
     model = RoboModel(out, encoder=encoder)
-    states, prior, alpha = model.read("Put a clean mug in the coffee machine.", None)
+    text = "Put a clean mug in the coffee machine."
+    states, prior, alpha = model.read(text, None)
     assert prior is not None and alpha == 0.6 and set(prior) == set(READER_SLOTS)
-    assert np.allclose(states, encoder.encode([("Put a clean mug in the coffee machine.", None)])[0], atol=1e-5)
-    assert model.read("Put a clean mug in the coffee machine.", ["Go to the sink."])[1] is None  # no steps reader
+    assert np.allclose(states, encoder.encode([(text, None)])[0], atol=1e-5)
+    # goal + steps: no reader, so the prior is the template's alone
+    _, prior, alpha = model.read(text, ["Go to the sink."])
+    assert alpha == 0.5 and np.allclose(prior["object"], template_prior(model.template.scores(text, ["Go to the sink."]),
+                                                                         3.0)["object"], equal_nan=True)
+    assert vocab().types[int(np.nanargmax(prior["object"]))] == "Mug"
     try:
-        pred = model.predict("Put a clean mug in the coffee machine.")
+        pred = model.predict(text)
     except NoValidPlan:
         return
     assert validate(pred.steps) is None
 
 
+def test_template_prior_is_a_distribution_over_the_decoder_slots() -> None:
+    scores = {"task_type": {"pick_heat_then_place_in_recep": 1.0, "pick_and_place_simple": -1.0},
+              "object": {"Apple": 0.5, "Egg": 0.4}, "sliced": {"True": 0.2, "False": -0.2},
+              "parent": {"CounterTop": 1.0, "None": 0.0}, "mrecep": {"None": 1.0, "Bowl": -1.0},
+              "toggle": {"None": 1.0, "DeskLamp": -1.0}}
+    prior = template_prior(scores, 2.0)
+    assert set(prior) == set(READER_SLOTS)
+    for s, lp in prior.items():  # NaN: a value the template never saw, no opinion
+        assert lp.shape == (slot_sizes()[s],) and np.isclose(np.nansum(np.exp(lp)), 1.0)
+    assert np.isnan(prior["object"][vocab().index("AppleSliced")])
+    assert TASKS[int(np.nanargmax(prior["task"]))] == "pick_heat_then_place_in_recep"
+    assert int(np.nanargmax(prior["sliced"])) == 1
+    assert np.isclose(prior["object"][vocab().index("Apple")] - prior["object"][vocab().index("Egg")], 0.2)
+    reader = {s: np.full_like(v, -np.log(len(v))) for s, v in prior.items()}
+    half = mix(reader, prior, Fusion(alpha=0.5, reader_share=0.5))
+    apple, sliced = vocab().index("Apple"), vocab().index("AppleSliced")
+    assert np.isclose(half["object"][apple], 0.5 * reader["object"][apple] + 0.5 * prior["object"][apple])
+    assert half["object"][sliced] == reader["object"][sliced]  # the template has no opinion there
+    lp = {s: np.log(np.full(n, 1.0 / n)) for s, n in slot_sizes().items()}
+    fused = fuse(lp, prior, 0.5)
+    assert np.isfinite(fused["object"]).all() and np.isclose(np.exp(fused["object"]).sum(), 1.0)
+    assert mix(None, None, Fusion(alpha=0.5)) is None
+    with pytest.raises(ValueError):
+        Fusion(alpha=1.5)
+
+
 def test_unknown_reader_kind_is_refused(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="unknown reader kind"):
-        save_readers({"other": (SlotReader(ReaderConfig(n_layers=1)), 0.5, {})}, tmp_path)
+        save_readers({"other": (SlotReader(ReaderConfig(n_layers=1)), {})}, {}, tmp_path)

@@ -35,7 +35,8 @@ def steps_text(goal: Goal) -> list[str]:
 
 
 def test_weights_stay_small() -> None:
-    assert (DEFAULT_DIR / WEIGHTS).stat().st_size < 60 * 1024 * 1024
+    # the decoder, the slot readers and their configs together
+    assert sum(p.stat().st_size for p in DEFAULT_DIR.iterdir() if p.is_file()) < 60 * 1024 * 1024
 
 
 @pytest.mark.parametrize(("text", "goal"), [

@@ -32,9 +32,10 @@ def planner(
     resume: Annotated[bool, typer.Option(help="continue from the checkpoint in --work")] = True,
     lora: Annotated[bool, typer.Option(help="LoRA-tune an HF causal LM instead (plan as text)")] = False,
     hf_model: Annotated[str, typer.Option(help="with --lora: a local HF causal LM folder")] = "",
-    readers: Annotated[bool, typer.Option(help="then fine-tune the slot readers (top MiniLM layers)")] = True,
+    readers: Annotated[bool, typer.Option(help="then fine-tune the goal + steps slot reader (top MiniLM layers)")] = True,
+    goal_reader: Annotated[bool, typer.Option(help="also a goal-only reader (6 layers, 3 epochs; no measured gain)")] = False,
     reader_epochs: Annotated[int, typer.Option(help="epochs of the goal-only reader")] = 3,
-    reader_steps_epochs: Annotated[int, typer.Option(help="epochs of the goal + steps reader")] = 2,
+    reader_steps_epochs: Annotated[int, typer.Option(help="epochs of the goal + steps reader")] = 1,
 ) -> None:
     """Train the planner; the same seed, data and thread count rebuild the same weights."""
     from rich.console import Console
@@ -73,7 +74,9 @@ def planner(
 
             progress.update(task, description="slot readers", completed=0, total=None)
             rcfg = ReaderTrainConfig(seed=seed, threads=threads, max_steps=max_steps or None)
-            infos = train_readers(data, out, work, cfg=rcfg, epochs={"goal": reader_epochs, "steps": reader_steps_epochs},
+            kinds = ("goal", "steps") if goal_reader else ("steps",)
+            infos = train_readers(data, out, work, kinds=kinds, cfg=rcfg,
+                                  epochs={"goal": reader_epochs, "steps": reader_steps_epochs},
                                   resume=resume, log=console.print, progress=tick)
             for kind, info in infos.items():
                 console.print(f"{kind} reader: {info['steps']} steps in {info['train_seconds_this_run']:.0f} s")

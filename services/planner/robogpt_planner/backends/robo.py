@@ -69,11 +69,13 @@ def model_input(request: PlanRequest) -> tuple[str, list[str] | None]:
 class RoboBackend:
     name = "robo"
 
-    def __init__(self, weights_dir: Path | None = None, threads: int = 1) -> None:
+    def __init__(self, weights_dir: Path | None = None, threads: int = 1,
+                 template_models: tuple[Path, Path] | None = None) -> None:
         from robogpt_planner.model.weights import DEFAULT_DIR
 
         self.weights_dir = Path(weights_dir or DEFAULT_DIR)
         self.threads = threads
+        self.template_models = template_models
         self.model = f"robo@{self.weights_dir}"
         self._model = None
         self._error: str | None = None
@@ -94,10 +96,13 @@ class RoboBackend:
         from robogpt_planner.model.weights import WEIGHTS, WeightsError
 
         try:
-            model = RoboModel(self.weights_dir, threads=self.threads)
+            model = RoboModel(self.weights_dir, threads=self.threads, template_models=self.template_models)
         except WeightsError as exc:
             raise BackendUnavailable(str(exc)) from exc
-        digest = hashlib.sha256((self.weights_dir / WEIGHTS).read_bytes()).hexdigest()[:12]
+        h = hashlib.sha256((self.weights_dir / WEIGHTS).read_bytes())
+        for extra in sorted(self.weights_dir.glob("reader*")):  # the readers and their fusion weights
+            h.update(extra.read_bytes())
+        digest = h.hexdigest()[:12]
         self.model = f"robo-minilm-goal-decoder@{digest}"
         model.predict("Put the apple in the fridge.")  # warm the kernels before readiness
         return model
@@ -110,12 +115,12 @@ class RoboBackend:
             return None
         return self._error or "loading the robo weights"
 
-    def _predict(self, text: str, steps: list[str] | None):
+    def _predict(self, text: str, steps: list[str] | None, fuse: bool = True):
         from robogpt_planner.model.decode import NoValidPlan
 
         with self._lock:  # one forward pass at a time: torch threads are set per process
             try:
-                return self._model.predict(text, steps)
+                return self._model.predict(text, steps, fuse=fuse)
             except NoValidPlan as exc:
                 raise UnplannableInstruction(f"no valid plan for this instruction: {exc}") from exc
 
@@ -125,7 +130,9 @@ class RoboBackend:
         text, steps = model_input(request)
         if not mentions_an_object(" ".join([text, *(steps or ())])):
             raise UnplannableInstruction("the instruction names no object the robot knows")
-        pred = await asyncio.to_thread(self._predict, text, steps)
+        # an environment prefix can change the plan: the ALFRED-trained readers do not see it
+        fuse = not (request.prefix and request.prefix.strip())
+        pred = await asyncio.to_thread(self._predict, text, steps, fuse)
         if pred.log_prob / max(1, len(pred.goals)) < MIN_GOAL_LOG_PROB:
             raise UnplannableInstruction(
                 "the instruction does not clearly ask for a task the robot knows (low model confidence)",
@@ -138,5 +145,8 @@ class RoboBackend:
 
 
 def create(settings) -> RoboBackend:
-    """The registry's factory. `robo_weights` / `robo_threads` are read when the settings have them."""
-    return RoboBackend(getattr(settings, "robo_weights", None), int(getattr(settings, "robo_threads", 1) or 1))
+    """The registry's factory. `robo_weights` / `robo_threads` (and the template classifiers, which
+    the robo model's fusion reads) are read when the settings have them."""
+    goal, steps = getattr(settings, "template_goal_model", None), getattr(settings, "template_steps_model", None)
+    return RoboBackend(getattr(settings, "robo_weights", None), int(getattr(settings, "robo_threads", 1) or 1),
+                       (Path(goal), Path(steps)) if goal and steps else None)

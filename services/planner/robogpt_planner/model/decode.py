@@ -167,20 +167,44 @@ def choose_goal(task: TaskType, lp: dict[str, np.ndarray],
 
 
 def fuse(lp: dict[str, np.ndarray], prior: dict[str, np.ndarray], alpha: float) -> dict[str, np.ndarray]:
-    """The decoder's slot log-probabilities mixed with the reader's (log-linear, weight `alpha` on
-    the reader), renormalised per slot."""
+    """The decoder's slot log-probabilities mixed with the prior's (log-linear, weight `alpha` on
+    the prior), renormalised per slot; where the prior has no opinion (NaN) the decoder's stands."""
     out = dict(lp)
     for s, p in prior.items():
-        mixed = (1.0 - alpha) * lp[s] + alpha * p
+        mixed = np.where(np.isnan(p), lp[s], (1.0 - alpha) * lp[s] + alpha * p)
         out[s] = mixed - np.logaddexp.reduce(mixed)
     return out
 
 
-@torch.inference_mode()
+def alfred_like(out: Decoded) -> bool:
+    """One plain ALFRED goal: no count, no closed container, the default heat source and basin."""
+    if len(out.goals) != 1:
+        return False
+    g = out.goals[0]
+    return g.count is None and g.container is None and g.heat_source == "Microwave" and g.basin == "SinkBasin"
+
+
 def decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | None = None,
            alpha: float = 0.0) -> Decoded:
-    """The program and plan for one instruction's encoder states [L, 384]; `prior` (the slot
-    reader's log-probabilities of the first goal) is fused at the first position with weight `alpha`."""
+    """The program and plan for one instruction's encoder states [L, 384].
+
+    `prior` (log-probabilities of the first goal's ALFRED slots: the slot reader's and/or the
+    template's, `model/fusion.py`) is fused at the first position with weight `alpha`, but only
+    where the decoder alone reads one plain ALFRED goal and the fused reading is one too: the
+    readers know ALFRED's single tasks, not counts, closed containers or several goals."""
+    plain = _decode(net, states)
+    if prior is None or alpha <= 0 or not alfred_like(plain):
+        return plain
+    try:
+        fused = _decode(net, states, prior, alpha)
+    except NoValidPlan:
+        return plain
+    return fused if alfred_like(fused) else plain
+
+
+@torch.inference_mode()
+def _decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | None = None,
+            alpha: float = 0.0) -> Decoded:
     memory = net.memory(torch.from_numpy(np.ascontiguousarray(states, dtype=np.float32))[None])
     pad = torch.zeros(1, states.shape[0], dtype=torch.bool)
     table = net.type_table()

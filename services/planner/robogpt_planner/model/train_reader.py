@@ -20,6 +20,7 @@ import numpy as np
 import torch
 from robogpt_planner.model.data import is_holdout
 from robogpt_planner.model.encoder import TextEncoder
+from robogpt_planner.model.fusion import Fusion
 from robogpt_planner.model.program import goal_from_dict, program_labels
 from robogpt_planner.model.reader import READER_SLOTS, ReaderConfig, SlotReader, first_goal_targets, reader_loss
 
@@ -178,26 +179,31 @@ def train_reader(dataset: str | Path, work_dir: str | Path, *, steps: bool, cfg:
     return reader, info
 
 
-# fusion weights (the reader's share at the first goal) and reader depths of the shipped weights;
-# measured on ALFRED valid_seen and generalization_dev (docs/planner_model.md)
-DEFAULT_ALPHA = {"goal": 0.7, "steps": 0.7}
-DEFAULT_LAYERS = {"goal": 6, "steps": 3}
-DEFAULT_EPOCHS = {"goal": 3, "steps": 2}
+# the reader depths and epochs of the shipped weights, and the fusion of each input kind (the
+# reader's and the template's share at the first goal), measured on ALFRED valid_seen and
+# generalization_dev (docs/planner_model.md)
+DEFAULT_LAYERS = {"goal": 6, "steps": 2}
+DEFAULT_EPOCHS = {"goal": 3, "steps": 1}
+# goal-only: the template alone (a 6-layer goal reader, 1,400 of its 2,298 steps, added nothing:
+# 79.0 % against 78.8 %); goal + steps: the 2-layer steps reader and the template
+DEFAULT_FUSION = {"goal": Fusion(alpha=0.5, reader_share=0.0, template_beta=3.0),
+                  "steps": Fusion(alpha=0.7, reader_share=0.5, template_beta=3.0)}
 
 
 def train_readers(dataset: str | Path, out_dir: str | Path, work_dir: str | Path, *,
-                  kinds: tuple[str, ...] = ("goal", "steps"), cfg: ReaderTrainConfig = ReaderTrainConfig(),
+                  kinds: tuple[str, ...] = ("steps",), cfg: ReaderTrainConfig = ReaderTrainConfig(),
                   epochs: dict[str, int] | None = None, layers: dict[str, int] | None = None,
-                  alpha: dict[str, float] | None = None, encoder: TextEncoder | None = None, resume: bool = True,
+                  fusion: dict[str, Fusion] | None = None, encoder: TextEncoder | None = None, resume: bool = True,
                   log: Callable[[str], None] = print,
                   progress: Callable[[int, int, float], None] | None = None) -> dict[str, dict]:
-    """Train the goal-only and the goal + steps readers (each resumable in its own folder under
-    `work_dir`) and write them beside the planner weights in `out_dir`."""
+    """Train the readers of `kinds` (the shipped weights have the goal + steps one; each is resumable
+    in its own folder under `work_dir`) and write them, with the fusion weights of both input kinds,
+    beside the planner weights in `out_dir`."""
     from robogpt_planner.model.weights import save_readers
 
     encoder = encoder or TextEncoder()
-    epochs, layers, alpha = epochs or DEFAULT_EPOCHS, layers or DEFAULT_LAYERS, alpha or DEFAULT_ALPHA
-    trained: dict[str, tuple[SlotReader, float, dict]] = {}
+    epochs, layers, fusion = epochs or DEFAULT_EPOCHS, layers or DEFAULT_LAYERS, fusion or DEFAULT_FUSION
+    trained: dict[str, tuple[SlotReader, dict]] = {}
     for kind in kinds:
         run_cfg = ReaderTrainConfig(**{**asdict(cfg), "epochs": epochs[kind]})
         if not any(not is_holdout(e.id, cfg.holdout) for e in read_reader_examples(dataset, kind == "steps")):
@@ -206,6 +212,6 @@ def train_readers(dataset: str | Path, out_dir: str | Path, work_dir: str | Path
         reader, info = train_reader(dataset, Path(work_dir) / f"reader_{kind}", steps=kind == "steps", cfg=run_cfg,
                                     reader_cfg=ReaderConfig(n_layers=layers[kind]), encoder=encoder, resume=resume,
                                     log=log, progress=progress)
-        trained[kind] = (reader, alpha[kind], info)
-    save_readers(trained, out_dir)
-    return {k: v[2] for k, v in trained.items()}
+        trained[kind] = (reader, info)
+    save_readers(trained, fusion, out_dir)
+    return {k: v[1] for k, v in trained.items()}

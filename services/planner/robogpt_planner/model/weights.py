@@ -11,6 +11,7 @@ from pathlib import Path
 from robogpt_planner.dataset.names import names
 from robogpt_planner.model.network import NetConfig, PlannerNet
 from robogpt_planner.model.program import SLOTS, vocab
+from robogpt_planner.model.fusion import Fusion
 from robogpt_planner.model.reader import ReaderConfig, SlotReader
 from safetensors.torch import load_file, save_file
 
@@ -58,30 +59,33 @@ def reader_file(kind: str) -> str:
     return f"reader_{kind}.safetensors"
 
 
-def save_readers(readers: dict[str, tuple[SlotReader, float, dict]], out: str | Path) -> None:
-    """Write each reader (float16: half the size, the same readings) with its fusion weight `alpha`."""
+def save_readers(readers: dict[str, tuple[SlotReader, dict]], fusion: dict[str, Fusion], out: str | Path) -> None:
+    """Write each reader (float16: half the size, the same readings) and the fusion weights of each
+    input kind (a kind may have fusion weights and no reader: then the prior is the template's)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    meta = {"types": list(vocab().types), "readers": {}}
-    for kind, (reader, alpha, info) in readers.items():
+    for kind in (*readers, *fusion):
         if kind not in READER_KINDS:
             raise ValueError(f"unknown reader kind {kind!r}; known: {READER_KINDS}")
+    meta = {"types": list(vocab().types), "readers": {}, "fusion": {k: f.as_dict() for k, f in fusion.items()}}
+    for kind, (reader, info) in readers.items():
         tensors = {k: (v.half() if v.is_floating_point() else v).detach().contiguous().clone()
                    for k, v in reader.state_dict().items()}
         save_file(tensors, str(out / reader_file(kind)))
-        meta["readers"][kind] = {"cfg": reader.cfg.as_dict(), "alpha": alpha, **info}
+        meta["readers"][kind] = {"cfg": reader.cfg.as_dict(), **info}
     (out / READERS).write_text(json.dumps(meta, indent=1) + "\n")
 
 
-def load_readers(folder: str | Path = DEFAULT_DIR) -> dict[str, tuple[SlotReader, float]]:
-    """The readers in `folder` ({} when it has none): kind -> (reader in eval mode, alpha)."""
+def load_readers(folder: str | Path = DEFAULT_DIR) -> tuple[dict[str, SlotReader], dict[str, Fusion]]:
+    """The readers in `folder` (kind -> reader in eval mode) and the fusion weights of each kind;
+    ({}, {}) when it has none."""
     folder = Path(folder)
     if not (folder / READERS).exists():
-        return {}
+        return {}, {}
     meta = json.loads((folder / READERS).read_text())
     if meta.get("types") != list(vocab().types):
         raise WeightsError(f"the readers in {folder} were trained with another type vocabulary")
-    out = {}
+    readers = {}
     for kind, entry in meta["readers"].items():
         path = folder / reader_file(kind)
         if not path.exists():
@@ -89,5 +93,5 @@ def load_readers(folder: str | Path = DEFAULT_DIR) -> dict[str, tuple[SlotReader
         reader = SlotReader(ReaderConfig(**entry["cfg"]))
         reader.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in load_file(str(path)).items()})
         reader.eval()
-        out[kind] = (reader, float(entry["alpha"]))
-    return out
+        readers[kind] = reader
+    return readers, {k: Fusion(**f) for k, f in meta.get("fusion", {}).items()}
