@@ -192,6 +192,12 @@ class Skills:
                 if await b.act("OpenObject", object_id=o.object_id):
                     if b.known(object_type, self.placed):
                         return True
+                    start = b.observation.pose.horizon
+                    for h in (30, 0, 60):  # a fridge's shelves span the view: tilt through them
+                        if h != start:
+                            await b.look_to(h)
+                            if b.known(object_type, self.placed):
+                                return True
                     await b.act("CloseObject", object_id=o.object_id)
                 break
         return bool(b.known(object_type, self.placed))
