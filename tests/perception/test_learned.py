@@ -77,6 +77,17 @@ def test_committed_weights_segment_and_measure_held_out_frames(held_out_frames):
     assert float((chance.numpy() == gt).mean()) < accuracy - 0.2
 
 
+def test_segmentation_survives_a_little_colour_noise(held_out_frames):
+    # PixelNet is trained on colours jittered by up to 4 levels; exact colours would break at once
+    seg, _, _ = model.load()
+    rng = np.random.default_rng(7)
+    noisy = np.clip(held_out_frames.rgb.astype(np.int16) + rng.integers(-4, 5, held_out_frames.rgb.shape), 0, 255)
+    labels = model.segment(seg, noisy.astype(np.uint8))
+    gt = held_out_frames.labels
+    ious = [((labels == k) & (gt == k)).sum() / ((labels == k) | (gt == k)).sum() for k in np.unique(gt)]
+    assert np.mean(ious) > 0.9, np.mean(ious)
+
+
 def test_the_service_maps_from_rgb_alone(redis_url, held_out_frames):
     settings = PerceptionSettings(redis_url=redis_url, key_prefix=f"test:{uuid.uuid4().hex}:", backend="learned")
     with TestClient(create_app(settings)) as client:
@@ -129,6 +140,13 @@ def test_a_tiny_training_run_writes_loadable_weights(tmp_path):
     assert loaded["train_frames"] == 2
     labels, d = model.predict(seg, depth, torch.zeros((1, 300, 300, 3), dtype=torch.uint8), (300, 300), [30.0], [1.576])
     assert labels.shape == d.shape == (1, 300, 300)
+    # --keep-depth: a new segmentation net beside the same depth net
+    kept = train(tmp_path / "k", TrainConfig(max_worlds=2, views_per_world=1, pixel_steps=5, seed=1),
+                 log=lambda _: None, keep_depth=tmp_path / "w")
+    assert kept["depth_kept_from"] == str(tmp_path / "w") and kept["pixel_net"]["steps"] == 5
+    _, depth_k, _ = model.load(tmp_path / "k")
+    for (name, a), b in zip(depth.state_dict().items(), depth_k.state_dict().values(), strict=True):
+        assert torch.equal(a, b), name
 
 
 

@@ -1,6 +1,6 @@
 """Typer commands for the `robogpt` CLI (registered by robogpt_cli):
 
-    robogpt train perception [--epochs 10] [--minutes 18] [--out DIR]
+    robogpt train perception [--epochs 10] [--minutes 18] [--out DIR] [--keep-depth DIR]
     robogpt perception eval [--json] [--weights DIR]
 
 Heavy imports (torch, the simulator) happen inside the commands.
@@ -28,6 +28,8 @@ def train_perception(
     views: int = typer.Option(3, min=1, help="rendered views per training world"),
     seed: int = typer.Option(0),
     threads: int = typer.Option(1, min=1),
+    keep_depth: Path = typer.Option(None, help="train only the segmentation net; take the depth net from this "
+                                               "weights folder (e.g. the package's)"),
 ) -> None:
     """Render frames with the built-in simulator, train both networks, evaluate on held-out plans."""
     from robogpt_perception.learned.evaluate import evaluate
@@ -36,7 +38,7 @@ def train_perception(
 
     out = out or default_weights_dir()
     card = train(out, TrainConfig(views_per_world=views, epochs=epochs, minutes=minutes, seed=seed, threads=threads),
-                 log=typer.echo)
+                 log=typer.echo, keep_depth=keep_depth)
     result = evaluate(out, threads=threads)
     card["eval"] = {k: result[k] for k in ("frames", "floor_plans", "miou", "pixel_accuracy", "depth_abs_rel")}
     (out / "card.json").write_text(json.dumps({**json.loads((out / "card.json").read_text()), "eval": card["eval"]},

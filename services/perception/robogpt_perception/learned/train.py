@@ -28,6 +28,7 @@ from robogpt_perception.learned.model import (
     colour_codes,
     depth_input,
     log_depth_of,
+    load,
     normalise,
     ray_prior,
     save,
@@ -47,6 +48,8 @@ class TrainConfig:
     max_worlds: int | None = None
     pixel_steps: int = 3000
     pixel_lr: float = 3e-3
+    pixel_jitter: int = 4  # colour levels of uniform noise on PixelNet's training colours
+    pixel_copies: int = 8  # jittered copies of every colour per step
 
 
 def balanced_weights(labels: np.ndarray, n_classes: int, cap: float = 10.0):
@@ -77,7 +80,10 @@ def train_pixel_net(rgb: np.ndarray, labels: np.ndarray, cfg: TrainConfig, log: 
     """Fit PixelNet on the training pixels. A pixel's input is its colour alone, so the pixels
     collapse to their distinct (colour, class) pairs; each pair's loss is weighted by its pixel
     count times the class-balancing weight, mixed half and half with a uniform weight per pair so
-    rare colours are learnt too. Full batch, Adam, cosine schedule."""
+    rare colours are learnt too. Every step sees `pixel_copies` copies of each colour, each moved by
+    uniform integer noise of up to `pixel_jitter` levels per channel (the renderer's colours of
+    different classes are at least 3 levels apart), so colours a little off still classify.
+    Full batch, Adam, cosine schedule."""
     import torch
     from torch.nn import functional as F
 
@@ -87,13 +93,18 @@ def train_pixel_net(rgb: np.ndarray, labels: np.ndarray, cfg: TrainConfig, log: 
     w = counts * class_weight[cls]
     w = 0.5 * w / w.sum() + 0.5 / len(w)
     x, y, w = code_colours(codes), torch.from_numpy(cls.astype(np.int64)), torch.tensor(w, dtype=torch.float32)
+    copies = max(cfg.pixel_copies, 1)
+    xr, yr, wr = x.repeat(copies, 1), y.repeat(copies), w.repeat(copies) / copies
     net = PixelNet(n)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.pixel_lr)
     loss = torch.tensor(0.0)
     for step in range(cfg.pixel_steps):
         for group in opt.param_groups:
             group["lr"] = learning_rate(cfg.pixel_lr, step / cfg.pixel_steps)
-        loss = (F.cross_entropy(net(x), y, reduction="none") * w).sum()
+        xj = xr
+        if cfg.pixel_jitter > 0:
+            xj = xr + torch.randint(-cfg.pixel_jitter, cfg.pixel_jitter + 1, xr.shape).float() / 127.5
+        loss = (F.cross_entropy(net(xj), yr, reduction="none") * wr).sum()
         opt.zero_grad()
         loss.backward()
         opt.step()
@@ -105,7 +116,10 @@ def train_pixel_net(rgb: np.ndarray, labels: np.ndarray, cfg: TrainConfig, log: 
                         "steps": cfg.pixel_steps, "weighted_ce": round(float(loss.detach()), 5), "colours_fitted": fit}
 
 
-def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print) -> dict:
+def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print,
+          keep_depth: Path | None = None) -> dict:
+    """Train both networks and write them to `out_dir`. With `keep_depth` (a weights folder), only
+    PixelNet is trained; the depth net and its training record are taken from that folder."""
     import torch
 
     from robogpt_perception.learned.data import build
@@ -113,14 +127,40 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     start = time.perf_counter()
+    kept = None
+    if keep_depth is not None:
+        _, kept_depth, kept = load(keep_depth)  # fails early on weights of another layout
     data = build(held_out=False, views_per_world=cfg.views_per_world, seed=cfg.seed, max_worlds=cfg.max_worlds)
     log(f"rendered {len(data)} training frames from {len(set(data.floor_plans))} floor plans "
         f"in {time.perf_counter() - start:.0f} s")
-    rgb = torch.from_numpy(data.rgb)
-    log_depth = torch.from_numpy(np.log(np.maximum(data.depth, MIN_DEPTH)))
     t = time.perf_counter()
     seg, pixel_card = train_pixel_net(data.rgb, data.labels, cfg, log)
     log(f"pixel net trained in {time.perf_counter() - t:.0f} s")
+    if kept is not None:
+        card = {**{k: v for k, v in kept.items() if k not in ("eval", "classes", "widths", "input_side",
+                                                             "depth_prior", "segmentation")},
+                "pixel_net": {**pixel_card, "config": asdict(cfg), "seconds": round(time.perf_counter() - start)},
+                "depth_kept_from": str(keep_depth)}
+        save(seg.eval(), kept_depth.eval(), out_dir, card)
+        log(f"wrote {out_dir} (depth net kept from {keep_depth})")
+        return card
+    depth, step, history = train_depth_net(data, cfg, log, start)
+    card = {"trained_on": "robogpt_simulator box renderer; ALFRED train_sample500 + valid_seen scenes, "
+                          "floor plans whose number is not a multiple of 5",
+            "train_frames": len(data), "train_floor_plans": len(set(data.floor_plans)), "steps": step,
+            "seconds": round(time.perf_counter() - start), "config": asdict(cfg), "pixel_net": pixel_card,
+            "history": history}
+    save(seg.eval(), depth.eval(), out_dir, card)
+    log(f"wrote {out_dir}")
+    return card
+
+
+def train_depth_net(data, cfg: TrainConfig, log: Callable[[str], None], start: float) -> tuple:
+    """The depth U-Net on random crops of the frames, within what is left of `cfg.minutes` since `start`."""
+    import torch
+
+    rgb = torch.from_numpy(data.rgb)
+    log_depth = torch.from_numpy(np.log(np.maximum(data.depth, MIN_DEPTH)))
     prior_all = ray_prior(data.horizons, data.camera_heights, data.rgb.shape[1])
     depth = TinyUNet(1, in_channels=3 + PRIOR_CHANNELS)
     opt = torch.optim.Adam(depth.parameters(), lr=cfg.lr)
@@ -164,11 +204,4 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
             if step < total:
                 log("time budget reached")
             break
-    card = {"trained_on": "robogpt_simulator box renderer; ALFRED train_sample500 + valid_seen scenes, "
-                          "floor plans whose number is not a multiple of 5",
-            "train_frames": len(data), "train_floor_plans": len(set(data.floor_plans)), "steps": step,
-            "seconds": round(time.perf_counter() - start), "config": asdict(cfg), "pixel_net": pixel_card,
-            "history": history}
-    save(seg.eval(), depth.eval(), out_dir, card)
-    log(f"wrote {out_dir}")
-    return card
+    return depth, step, history
