@@ -32,8 +32,8 @@ def planner(
     resume: Annotated[bool, typer.Option(help="continue from the checkpoint in --work")] = True,
     lora: Annotated[bool, typer.Option(help="LoRA-tune an HF causal LM instead (plan as text)")] = False,
     hf_model: Annotated[str, typer.Option(help="with --lora: a local HF causal LM folder")] = "",
-    readers: Annotated[bool, typer.Option(help="then fine-tune the goal + steps slot reader (top MiniLM layers)")] = True,
-    goal_reader: Annotated[bool, typer.Option(help="also a goal-only reader (6 layers, 3 epochs; no measured gain)")] = False,
+    readers: Annotated[bool, typer.Option(help="also fine-tune the goal + steps slot reader (2 MiniLM layers; no measured gain)")] = False,
+    goal_reader: Annotated[bool, typer.Option(help="also fine-tune a goal-only reader (6 layers; no measured gain)")] = False,
     reader_epochs: Annotated[int, typer.Option(help="epochs of the goal-only reader")] = 3,
     reader_steps_epochs: Annotated[int, typer.Option(help="epochs of the goal + steps reader")] = 1,
 ) -> None:
@@ -69,14 +69,15 @@ def planner(
                           max_steps=max_steps or None)
         result = train(data, cache, out, work, cfg=cfg, resume=resume, log=console.print, progress=tick)
         console.print(f"{result.steps} steps in {result.seconds:.0f} s, loss {result.final_loss:.4f}; weights in {out}")
-        if readers:
-            from robogpt_planner.model.train_reader import ReaderTrainConfig, train_readers
+        from robogpt_planner.model.train_reader import ReaderTrainConfig, train_readers
 
+        kinds = (("goal",) if goal_reader else ()) + (("steps",) if readers else ())
+        if kinds:
             progress.update(task, description="slot readers", completed=0, total=None)
-            rcfg = ReaderTrainConfig(seed=seed, threads=threads, max_steps=max_steps or None)
-            kinds = ("goal", "steps") if goal_reader else ("steps",)
-            infos = train_readers(data, out, work, kinds=kinds, cfg=rcfg,
-                                  epochs={"goal": reader_epochs, "steps": reader_steps_epochs},
-                                  resume=resume, log=console.print, progress=tick)
-            for kind, info in infos.items():
-                console.print(f"{kind} reader: {info['steps']} steps in {info['train_seconds_this_run']:.0f} s")
+        rcfg = ReaderTrainConfig(seed=seed, threads=threads, max_steps=max_steps or None)
+        # the fusion weights (readers.json) are written in any case: the template prior needs no training
+        infos = train_readers(data, out, work, kinds=kinds, cfg=rcfg,
+                              epochs={"goal": reader_epochs, "steps": reader_steps_epochs},
+                              resume=resume, log=console.print, progress=tick)
+        for kind, info in infos.items():
+            console.print(f"{kind} reader: {info['steps']} steps in {info['train_seconds_this_run']:.0f} s")

@@ -184,24 +184,26 @@ def train_reader(dataset: str | Path, work_dir: str | Path, *, steps: bool, cfg:
 # generalization_dev (docs/planner_model.md)
 DEFAULT_LAYERS = {"goal": 6, "steps": 2}
 DEFAULT_EPOCHS = {"goal": 3, "steps": 1}
-# goal-only: the template alone (a 6-layer goal reader, 1,400 of its 2,298 steps, added nothing:
-# 79.0 % against 78.8 %); goal + steps: the 2-layer steps reader and the template
+# both kinds: the template alone. Neither reader added to it on valid_seen: goal-only 79.0 % with a
+# 6-layer goal reader (1,400 of its 2,298 steps) against 78.8 %; goal + steps 85.5 % with the
+# 2-layer steps reader (reader_share 0.3-0.5) against 85.7 % (docs/planner_model.md)
 DEFAULT_FUSION = {"goal": Fusion(alpha=0.5, reader_share=0.0, template_beta=3.0),
-                  "steps": Fusion(alpha=0.7, reader_share=0.5, template_beta=3.0)}
+                  "steps": Fusion(alpha=0.7, reader_share=0.0, template_beta=3.0)}
 
 
 def train_readers(dataset: str | Path, out_dir: str | Path, work_dir: str | Path, *,
-                  kinds: tuple[str, ...] = ("steps",), cfg: ReaderTrainConfig = ReaderTrainConfig(),
+                  kinds: tuple[str, ...] = (), cfg: ReaderTrainConfig = ReaderTrainConfig(),
                   epochs: dict[str, int] | None = None, layers: dict[str, int] | None = None,
                   fusion: dict[str, Fusion] | None = None, encoder: TextEncoder | None = None, resume: bool = True,
                   log: Callable[[str], None] = print,
                   progress: Callable[[int, int, float], None] | None = None) -> dict[str, dict]:
-    """Train the readers of `kinds` (the shipped weights have the goal + steps one; each is resumable
-    in its own folder under `work_dir`) and write them, with the fusion weights of both input kinds,
-    beside the planner weights in `out_dir`."""
+    """Train the readers of `kinds` (none by default: the shipped weights fuse the template alone;
+    each reader is resumable in its own folder under `work_dir`) and write them, with the fusion
+    weights of both input kinds, beside the planner weights in `out_dir`."""
     from robogpt_planner.model.weights import save_readers
 
-    encoder = encoder or TextEncoder()
+    if kinds:
+        encoder = encoder or TextEncoder()
     epochs, layers, fusion = epochs or DEFAULT_EPOCHS, layers or DEFAULT_LAYERS, fusion or DEFAULT_FUSION
     trained: dict[str, tuple[SlotReader, dict]] = {}
     for kind in kinds:
