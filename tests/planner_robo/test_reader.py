@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch
 from robogpt_planner.dataset.validator import validate
-from robogpt_planner.model.decode import NoValidPlan, _decode, alfred_like, decode, fuse
+from robogpt_planner.model.decode import NoValidPlan, alfred_like, decode, fuse, read_once
 from robogpt_planner.model.fusion import Fusion, mix, template_prior
 from robogpt_planner.model.network import NetConfig
 from robogpt_planner.model.predictor import RoboModel, one_sentence
@@ -85,7 +85,7 @@ def test_a_confident_prior_sets_an_alfred_first_goal_and_leaves_programs_alone()
         except NoValidPlan:
             continue
         try:
-            fused = _decode(net, states, prior, 0.95)  # the fused reading itself
+            fused = read_once(net, states, prior, 0.95)  # the fused reading itself
         except NoValidPlan:  # a later goal of the random program breaks a rule: the plain plan stands
             assert decode(net, states, prior, 0.95) == plain
             continue

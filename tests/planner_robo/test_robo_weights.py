@@ -91,3 +91,23 @@ def test_latency_is_tens_of_milliseconds(robo: RoboBackend) -> None:
         plan(robo, "Put a chilled tomato in the microwave.")
         times.append(time.perf_counter() - start)
     assert sorted(times)[4] < 0.25  # p50; the bench (docs/planner_model.md) measures it properly
+
+
+def test_a_batch_answers_what_one_by_one_answers(robo: RoboBackend) -> None:
+    requests = [
+        PlanRequest(instruction="Put a chilled tomato in the microwave."),
+        PlanRequest(instruction="Tell me a joke."),  # 422 in the batch as alone
+        PlanRequest(instruction="Put a washed mug in the coffee machine.",
+                    steps=["Go to the sink.", "Pick up the mug.", "Rinse it.", "Put it in the coffee machine."]),
+        PlanRequest(instruction="Heat an egg and put it on the counter.", prefix="The microwave is broken, use the stove."),
+        PlanRequest(instruction="Throw the newspaper and the watch in the trash, then turn on the floor lamp."),
+        PlanRequest(instruction="slice a tomato, put the knife in the sink and the slice in the fridge"),
+    ]
+    batch = asyncio.run(robo.plan_batch(requests))
+    for request, got in zip(requests, batch, strict=True):
+        try:
+            alone = asyncio.run(robo.plan(request))
+        except UnplannableInstruction as exc:
+            assert isinstance(got, UnplannableInstruction) and got.code == exc.code
+            continue
+        assert [s.text for s in got.steps] == [s.text for s in alone.steps]

@@ -24,7 +24,7 @@ from pathlib import Path
 from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest, UnplannableInstruction
 from robogpt_shared.kit.errors import ServiceError
 
-from robogpt_planner.backends.base import BackendPlan, plan_each
+from robogpt_planner.backends.base import BackendPlan
 from robogpt_planner.phrases import subgoals
 
 # below this mean log-probability per decoded goal the reading is a pure guess: answer 422
@@ -124,15 +124,16 @@ class RoboBackend:
             except NoValidPlan as exc:
                 raise UnplannableInstruction(f"no valid plan for this instruction: {exc}") from exc
 
-    async def plan(self, request: PlanRequest) -> BackendPlan:
-        if self._model is None:
-            raise BackendUnavailable(self.not_ready_reason() or "not ready")
+    def _checked(self, request: PlanRequest) -> tuple[str, list[str] | None, bool]:
+        """The model's input (goal text, steps, fuse) of a request; 422 when it names no known object."""
         text, steps = model_input(request)
         if not mentions_an_object(" ".join([text, *(steps or ())])):
             raise UnplannableInstruction("the instruction names no object the robot knows")
         # an environment prefix can change the plan: the ALFRED-trained readers do not see it
-        fuse = not (request.prefix and request.prefix.strip())
-        pred = await asyncio.to_thread(self._predict, text, steps, fuse)
+        return text, steps, not (request.prefix and request.prefix.strip())
+
+    @staticmethod
+    def _answer(pred) -> BackendPlan:
         if pred.log_prob / max(1, len(pred.goals)) < MIN_GOAL_LOG_PROB:
             raise UnplannableInstruction(
                 "the instruction does not clearly ask for a task the robot knows (low model confidence)",
@@ -140,8 +141,37 @@ class RoboBackend:
             )
         return BackendPlan(steps=list(pred.steps), subgoals=subgoals(pred.steps))
 
+    async def plan(self, request: PlanRequest) -> BackendPlan:
+        if self._model is None:
+            raise BackendUnavailable(self.not_ready_reason() or "not ready")
+        return self._answer(await asyncio.to_thread(self._predict, *self._checked(request)))
+
     async def plan_batch(self, requests: Sequence[PlanRequest]) -> list[BackendPlan | ServiceError]:
-        return await plan_each(self, requests)
+        """All requests' MiniLM passes batched (`RoboModel.predict_batch`); errors stay per item."""
+        from robogpt_planner.model.decode import NoValidPlan
+
+        if self._model is None:
+            raise BackendUnavailable(self.not_ready_reason() or "not ready")
+        out: list[BackendPlan | ServiceError | None] = [None] * len(requests)
+        todo: list[tuple[int, tuple[str, list[str] | None, bool]]] = []
+        for i, request in enumerate(requests):
+            try:
+                todo.append((i, self._checked(request)))
+            except ServiceError as exc:
+                out[i] = exc
+
+        def run():
+            with self._lock:
+                return self._model.predict_batch([item for _, item in todo])
+
+        for (i, _), pred in zip(todo, await asyncio.to_thread(run), strict=True):
+            try:
+                if isinstance(pred, NoValidPlan):
+                    raise UnplannableInstruction(f"no valid plan for this instruction: {pred}")
+                out[i] = self._answer(pred)
+            except ServiceError as exc:
+                out[i] = exc
+        return out
 
 
 def create(settings) -> RoboBackend:

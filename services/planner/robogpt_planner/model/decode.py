@@ -10,7 +10,8 @@ accepts it. The best-scoring allowed combination whose expansion passes the symb
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Generator, Sequence
+from dataclasses import dataclass, field
 from functools import cache
 
 import numpy as np
@@ -192,28 +193,106 @@ def decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | N
     template's, `model/fusion.py`) is fused at the first position with weight `alpha`, but only
     where the decoder alone reads one plain ALFRED goal and the fused reading is one too: the
     readers know ALFRED's single tasks, not counts, closed containers or several goals."""
-    plain = _decode(net, states)
-    if prior is None or alpha <= 0 or not alfred_like(plain):
-        return plain
-    try:
-        fused = _decode(net, states, prior, alpha)
-    except NoValidPlan:
-        return plain
-    return fused if alfred_like(fused) else plain
+    out = decode_batch(net, [states], [prior], [alpha])[0]
+    if isinstance(out, NoValidPlan):
+        raise out
+    return out
 
 
 @torch.inference_mode()
-def _decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | None = None,
-            alpha: float = 0.0) -> Decoded:
-    memory = net.memory(torch.from_numpy(np.ascontiguousarray(states, dtype=np.float32))[None])
-    pad = torch.zeros(1, states.shape[0], dtype=torch.bool)
+def decode_batch(net: PlannerNet, states: Sequence[np.ndarray], priors: Sequence[dict[str, np.ndarray] | None],
+                 alphas: Sequence[float]) -> list[Decoded | NoValidPlan]:
+    """`decode` for many inputs: the plain readings step through their goals together, one network
+    pass per position for all of them; the fused readings then reuse those positions."""
+    n, width = len(states), max(len(x) for x in states)
+    padded = np.zeros((n, width, states[0].shape[1]), np.float32)
+    pad = torch.ones(n, width, dtype=torch.bool)
+    for i, x in enumerate(states):
+        padded[i, :len(x)] = x
+        pad[i, :len(x)] = False
+    keys, values = net.memory(torch.from_numpy(padded))
     table = net.type_table()
+    positions = [_Positions(net, (keys[i:i + 1], values[i:i + 1]), pad[i:i + 1], table) for i in range(n)]
+    plain: list[Decoded | NoValidPlan | None] = [None] * n
+    readings = {i: _reading() for i in range(n)}
+    asked = {i: next(g) for i, g in readings.items()}
+    while asked:
+        idx = sorted(asked)
+        rows = torch.tensor([asked[i] for i in idx])  # every reading is at the same position
+        logits = net((keys[idx], values[idx]), pad[idx], rows, table)
+        t = rows.shape[1] - 1
+        for k, i in enumerate(idx):
+            lp = {s: torch.log_softmax(logits[s][k, t], -1).numpy() for s in SLOTS}
+            positions[i].seen[tuple(map(tuple, asked[i]))] = lp
+            try:
+                asked[i] = readings[i].send(lp)
+            except StopIteration as done:
+                plain[i], _ = done.value, asked.pop(i)
+            except NoValidPlan as exc:
+                plain[i], _ = exc, asked.pop(i)
+    out: list[Decoded | NoValidPlan] = []
+    for i in range(n):
+        p = plain[i]
+        if isinstance(p, NoValidPlan) or priors[i] is None or alphas[i] <= 0 or not alfred_like(p):
+            out.append(p)
+            continue
+        try:
+            fused = _drive(_reading(priors[i], alphas[i]), positions[i])
+        except NoValidPlan:
+            out.append(p)
+            continue
+        out.append(fused if alfred_like(fused) else p)
+    return out
+
+
+@torch.inference_mode()
+def read_once(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | None = None,
+              alpha: float = 0.0) -> Decoded:
+    """One constrained reading with the prior fused as given, no fallback: what `decode` chooses from."""
+    keys, values = net.memory(torch.from_numpy(np.ascontiguousarray(states, dtype=np.float32))[None])
+    positions = _Positions(net, (keys, values), torch.zeros(1, states.shape[0], dtype=torch.bool), net.type_table())
+    return _drive(_reading(prior, alpha), positions)
+
+
+@dataclass
+class _Positions:
+    """The decoder's slot log-probabilities at the last position of a goal prefix, computed once
+    per prefix: the fused reading re-reads the plain reading's prefixes for free."""
+
+    net: PlannerNet
+    memory: tuple
+    pad: torch.Tensor
+    table: torch.Tensor
+    seen: dict = field(default_factory=dict)
+
+    @torch.inference_mode()
+    def __call__(self, rows: list[list[int]]) -> dict[str, np.ndarray]:
+        key = tuple(map(tuple, rows))
+        if key not in self.seen:
+            logits = self.net(self.memory, self.pad, torch.tensor([rows]), self.table)
+            t = len(rows) - 1
+            self.seen[key] = {s: torch.log_softmax(logits[s][0, t], -1).numpy() for s in SLOTS}
+        return self.seen[key]
+
+
+def _drive(reading: Generator, positions: _Positions) -> Decoded:
+    """Run one reading to its end, answering its positions."""
+    rows = next(reading)
+    while True:
+        try:
+            rows = reading.send(positions(rows))
+        except StopIteration as done:
+            return done.value
+
+
+def _reading(prior: dict[str, np.ndarray] | None = None, alpha: float = 0.0) -> Generator:
+    """One constrained reading, goal by goal: yields the goal prefix (rows) whose slot
+    log-probabilities it needs next and is sent them; returns the Decoded (raises NoValidPlan)."""
     rows: list[list[int]] = [[IGNORE] * len(SLOTS)]
     goals: list[Goal] = []
     total = 0.0
     for t in range(MAX_GOALS + 1):
-        logits = net(memory, pad, torch.tensor([rows]), table)
-        lp = {s: torch.log_softmax(logits[s][0, t], -1).numpy() for s in SLOTS}
+        lp = yield [list(r) for r in rows]
         if t == 0 and prior is not None and alpha > 0:
             lp = fuse(lp, prior, alpha)
         order = [int(i) for i in np.argsort(-lp["task"])]

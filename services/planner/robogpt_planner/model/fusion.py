@@ -83,10 +83,17 @@ class TemplateReading:
         self.steps = SlotModel.load(steps_model)
 
     def scores(self, text: str, steps: Sequence[str] | None) -> dict[str, dict[str, float]]:
+        return self.scores_batch([(text, steps)])[0]
+
+    def scores_batch(self, items: Sequence[tuple[str, Sequence[str] | None]]) -> list[dict[str, dict[str, float]]]:
+        """`scores` of many (text, steps) inputs, each classifier run once over all of them."""
         from robogpt_planner.backends.template import _combine
         from robogpt_planner.slots import model_text
 
-        goal = self.goal.scores([self.goal.spell(model_text(text))])[0]
-        if not steps:
-            return goal
-        return _combine(self.steps.scores([self.steps.spell(model_text(text, steps))])[0], goal)
+        goals = self.goal.scores([self.goal.spell(model_text(text)) for text, _ in items])
+        stepped = [i for i, (_, steps) in enumerate(items) if steps]
+        with_steps = self.steps.scores([self.steps.spell(model_text(*items[i])) for i in stepped]) if stepped else []
+        out = list(goals)
+        for i, sc in zip(stepped, with_steps, strict=True):
+            out[i] = _combine(sc, goals[i])
+        return out

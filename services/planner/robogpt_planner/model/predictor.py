@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-from robogpt_planner.model.decode import Decoded, decode
+from robogpt_planner.model.decode import Decoded, NoValidPlan, decode, decode_batch
 from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.fusion import TemplateReading, mix, template_prior
 from robogpt_planner.model.reader import READER_SLOTS
@@ -54,37 +54,84 @@ class RoboModel:
                                                           PACKAGE_DATA / "template_steps.npz")
             self.template = TemplateReading(goal_model, steps_model)
 
-    @torch.inference_mode()
-    def read(self, goal: str, steps: Sequence[str] | None):
-        """Encoder states [L, 384] for the decoder, the prior of the first goal (reader and/or
-        template log-probabilities; None without fusion) and its weight alpha, from one MiniLM pass."""
+    def _reader(self, steps: Sequence[str] | None):
+        """The fine-tuned slot reader fused for this kind of input, if the weights ship one."""
         kind = "steps" if steps else "goal"
         fusion, reader = self.fusion.get(kind), self.readers.get(kind)
+        if fusion is None or fusion.alpha == 0 or fusion.reader_share == 0:
+            return None
+        return reader
+
+    def _prior(self, goal: str, steps: Sequence[str] | None, reading=None, scores=None):
+        """The prior of the first goal (reader and/or template log-probabilities; None without
+        fusion) and its weight alpha; `scores`, the template's, when already computed."""
+        fusion = self.fusion.get("steps" if steps else "goal")
         if fusion is None or fusion.alpha == 0:
-            return self.encoder.encode([(goal, steps)])[0], None, 0.0
-        reading = None
-        if reader is not None and fusion.reader_share > 0:
-            (hidden, last), pad = self.encoder.hidden([(goal, steps)], [reader.cfg.from_layer, LAST])
-            logits = reader(hidden, pad)
-            reading = {s: torch.log_softmax(logits[s][0], -1).numpy() for s in READER_SLOTS}
-            states = last[0].float().numpy()
-        else:
-            states = self.encoder.encode([(goal, steps)])[0]
+            return None, 0.0
         template = None
         if self.template is not None and fusion.needs_template:
-            template = template_prior(self.template.scores(goal, steps), fusion.template_beta)
-        return states, mix(reading, template, fusion), fusion.alpha
+            scores = scores if scores is not None else self.template.scores(goal, steps)
+            template = template_prior(scores, fusion.template_beta)
+        return mix(reading, template, fusion), fusion.alpha
+
+    @torch.inference_mode()
+    def read(self, goal: str, steps: Sequence[str] | None):
+        """Encoder states [L, 384] for the decoder, the prior of the first goal and its weight
+        alpha, from one MiniLM pass."""
+        reader = self._reader(steps)
+        if reader is None:
+            return (self.encoder.encode([(goal, steps)])[0], *self._prior(goal, steps))
+        (hidden, last), pad = self.encoder.hidden([(goal, steps)], [reader.cfg.from_layer, LAST])
+        logits = reader(hidden, pad)
+        reading = {s: torch.log_softmax(logits[s][0], -1).numpy() for s in READER_SLOTS}
+        return (last[0].float().numpy(), *self._prior(goal, steps, reading))
+
+    @staticmethod
+    def _inputs(goal: str, steps: Sequence[str] | None, fuse: bool) -> tuple[str, list[str] | None, bool]:
+        goal = _clean(goal)[:MAX_CHARS]
+        steps = [_clean(s) for s in steps or () if _clean(s)] or None
+        return goal, steps, fuse and one_sentence(goal)
 
     def predict(self, goal: str, steps: Sequence[str] | None = None, *, fuse: bool = True) -> Prediction:
         """The plan of one instruction; `fuse=False` (an environment prefix that may change the
         plan, which ALFRED's readers never saw) decodes with the decoder alone, and so does a goal
         of several sentences."""
         start = time.perf_counter()
-        goal = _clean(goal)[:MAX_CHARS]
-        steps = [_clean(s) for s in steps or () if _clean(s)] or None
-        if fuse and one_sentence(goal):
+        goal, steps, fused = self._inputs(goal, steps, fuse)
+        if fused:
             states, prior, alpha = self.read(goal, steps)
         else:
             states, prior, alpha = self.encoder.encode([(goal, steps)])[0], None, 0.0
         out = decode(self.net, states, prior, alpha)
         return Prediction(out.goals, out.steps, out.log_prob, time.perf_counter() - start)
+
+    def predict_batch(self, items: Sequence[tuple[str, Sequence[str] | None, bool]],
+                      chunk: int = 32) -> list[Prediction | NoValidPlan]:
+        """`predict` for many (goal, steps, fuse) inputs: MiniLM reads them in padded chunks of
+        similar length (one forward pass each) instead of one by one; the same plans."""
+        prepared = [self._inputs(*item) for item in items]
+        out: list[Prediction | NoValidPlan | None] = [None] * len(prepared)
+        batched = [i for i, (_, steps, fused) in enumerate(prepared) if not (fused and self._reader(steps))]
+        for i in sorted(set(range(len(prepared))) - set(batched)):  # a shipped reader reads one at a time
+            out[i] = self._decode_one(*prepared[i][:2], fuse=True)
+        batched.sort(key=lambda i: len(prepared[i][0]) + sum(len(s) for s in prepared[i][1] or ()))
+        for k in range(0, len(batched), chunk):
+            idx = batched[k:k + chunk]
+            start = time.perf_counter()
+            states = self.encoder.encode([prepared[i][:2] for i in idx])
+            fused = [i for i in idx if prepared[i][2]]
+            scores = dict(zip(fused, self.template.scores_batch([prepared[i][:2] for i in fused]))) \
+                if self.template is not None and fused else {}
+            priors = [self._prior(*prepared[i][:2], scores=scores.get(i)) if prepared[i][2] else (None, 0.0)
+                      for i in idx]
+            decoded = decode_batch(self.net, states, [p for p, _ in priors], [a for _, a in priors])
+            share = (time.perf_counter() - start) / len(idx)
+            for i, d in zip(idx, decoded, strict=True):
+                out[i] = d if isinstance(d, NoValidPlan) else Prediction(d.goals, d.steps, d.log_prob, share)
+        return out
+
+    def _decode_one(self, goal: str, steps: list[str] | None, *, fuse: bool) -> Prediction | NoValidPlan:
+        try:
+            return self.predict(goal, steps, fuse=fuse)
+        except NoValidPlan as exc:
+            return exc
