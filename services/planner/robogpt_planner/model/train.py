@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from robogpt_planner.model import checkpoint
 from robogpt_planner.model.data import Example, batches, is_holdout, n_batches, read_examples
 from robogpt_planner.model.encoder import StateCache, TextEncoder
 from robogpt_planner.model.network import NetConfig, PlannerNet, loss_fn
@@ -120,11 +121,7 @@ def train(dataset: str | Path, cache_dir: str | Path, out_dir: str | Path, work_
     total = per_epoch * cfg.epochs if cfg.max_steps is None else min(cfg.max_steps, per_epoch * cfg.epochs)
     step, ckpt = 0, work / CHECKPOINT
     if resume and ckpt.exists():
-        state = torch.load(ckpt, weights_only=False)
-        net.load_state_dict(state["model"])
-        opt.load_state_dict(state["opt"])
-        torch.set_rng_state(state["torch_rng"])
-        step = state["step"]
+        step = checkpoint.resume(ckpt, net, opt)
         log(f"resumed from step {step}")
     log(f"{len(train_set)} training examples, {len(held)} held out, {per_epoch} steps/epoch, {total} steps")
     net.train()
@@ -136,18 +133,12 @@ def train(dataset: str | Path, cache_dir: str | Path, out_dir: str | Path, work_
                 group["lr"] = lr_at(step, total, cfg)
             logits = net(net.memory(batch["memory"]), batch["pad"], batch["prev"])
             loss = loss_fn(logits, batch["target"])
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
-            opt.step()
+            loss_avg = checkpoint.smoothed(loss_avg, checkpoint.optimise(loss, net, opt))
             step += 1
-            value = loss.item()
-            loss_avg = value if math.isnan(loss_avg) else 0.98 * loss_avg + 0.02 * value
             if progress is not None:
                 progress(step, total, loss_avg)
             if step % cfg.checkpoint_every == 0 or step == total:
-                torch.save({"model": net.state_dict(), "opt": opt.state_dict(), "step": step,
-                            "torch_rng": torch.get_rng_state()}, ckpt)
+                checkpoint.save(ckpt, net, opt, step)
             if step >= total:
                 break
     seconds = time.time() - start

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from robogpt_planner.model import checkpoint
 from robogpt_planner.model.data import is_holdout
 from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.fusion import Fusion
@@ -137,11 +138,7 @@ def train_reader(dataset: str | Path, work_dir: str | Path, *, steps: bool, cfg:
     total = per_epoch * cfg.epochs if cfg.max_steps is None else min(cfg.max_steps, per_epoch * cfg.epochs)
     step, ckpt = 0, work / CHECKPOINT
     if resume and ckpt.exists():
-        state = torch.load(ckpt, weights_only=False)
-        reader.load_state_dict(state["model"])
-        opt.load_state_dict(state["opt"])
-        torch.set_rng_state(state["torch_rng"])
-        step = state["step"]
+        step = checkpoint.resume(ckpt, reader, opt)
         log(f"resumed the reader from step {step}")
     log(f"reader ({'goal + steps' if steps else 'goal only'}, {reader_cfg.n_layers} layers): "
         f"{len(train_set)} training examples, {len(held)} held out, {per_epoch} steps/epoch, {total} steps")
@@ -156,18 +153,12 @@ def train_reader(dataset: str | Path, work_dir: str | Path, *, steps: bool, cfg:
                 g["lr"] = lr * scale
             (hidden,), pad = encoder.hidden([(e.goal, e.steps or None) for e in chunk], [reader_cfg.from_layer])
             loss = reader_loss(reader(hidden.clone(), pad), first_goal_targets([e.labels for e in chunk]))
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(reader.parameters(), 1.0)
-            opt.step()
+            loss_avg = checkpoint.smoothed(loss_avg, checkpoint.optimise(loss, reader, opt))
             step += 1
-            value = loss.item()
-            loss_avg = value if math.isnan(loss_avg) else 0.98 * loss_avg + 0.02 * value
             if progress is not None:
                 progress(step, total, loss_avg)
             if step % cfg.checkpoint_every == 0 or step == total:
-                torch.save({"model": reader.state_dict(), "opt": opt.state_dict(), "step": step,
-                            "torch_rng": torch.get_rng_state()}, ckpt)
+                checkpoint.save(ckpt, reader, opt, step)
             if step >= total:
                 break
     seconds = time.time() - start
