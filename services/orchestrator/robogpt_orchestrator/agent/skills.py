@@ -273,9 +273,18 @@ class Skills:
         b = self.body
         s = b.sightings.get(self.last_put) or next(
             (x for x in b.sightings.values() if x.object_id == self.focus), None)
-        if s is None or not await self.go_to(Sighting(object_type, self.last_put, s.xyz, s.step)):
+        if s is None:
             return False
-        return any(o.object_id == self.last_put for o in b.visible(object_type))
+        await self.go_to(Sighting(object_type, self.last_put, s.xyz, s.step))
+        for turn in range(4):  # it may lie at the receptacle's far end: tilt through the view, then turn
+            for h in (b.observation.pose.horizon, 30, 0, 45, 60):
+                await b.look_to(h)
+                if any(o.object_id == self.last_put for o in b.visible(object_type)):
+                    self.focus = self.last_put
+                    return True
+            if turn < 3:
+                await b.act("RotateRight")
+        return False
 
     @staticmethod
     def _already(action: PlanAction, o: ObjectState) -> bool:
