@@ -56,15 +56,16 @@ class Skills:
     async def go_to(self, sighting: Sighting) -> bool:
         """Walk to a state that sees the sighting's cells, tilt at it; True if its type is then visible."""
         b = self.body
-        bumps, start = 0, b.steps
+        bumps, start, tilted = 0, b.steps, False
         while True:
             view = await b.map_view()
             points = b.target_points(view, sighting)
             path = self._path(view, points)
             if path is None:
                 return False
-            if "MoveAhead" in path and b.observation.pose.horizon != WALK_HORIZON:
-                await b.look_to(WALK_HORIZON)  # see the way ahead, not the floor at the feet
+            if "MoveAhead" in path and b.observation.pose.horizon != WALK_HORIZON and not tilted:
+                tilted = True  # once per walk: see the way ahead, not the floor at the feet
+                await b.look_to(WALK_HORIZON)
                 continue
             arrived = True
             for n, a in enumerate(path):
