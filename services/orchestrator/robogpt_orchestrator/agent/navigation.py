@@ -177,7 +177,7 @@ class Navigator:
     def frontier_goal(self, view: MapView, pose: Pose, visited: set[tuple[int, int]], spacing: int = 4):
         """A goal test for exploration: a free lattice point, `spacing` points (1 m) or more from every
         point already looked around at, whose 1 m square is mostly unexplored; None when none remains."""
-        seen = np.array(sorted(visited)) if visited else np.zeros((0, 2))
+        far = _far_from(visited, spacing)
         idx = view.channels["explored"]
         explored = view.grid[idx]
         i_lo, i_hi, j_lo, j_hi = self.bounds
@@ -186,7 +186,7 @@ class Navigator:
         k = int(round(0.5 / view.resolution))
         for i in range(i_lo + 1, i_hi):
             for j in range(j_lo + 1, j_hi):
-                if not self.free((i, j)) or (len(seen) and np.min(np.abs(seen - (i, j)).max(axis=1)) < spacing):
+                if not self.free((i, j)) or not far((i, j)):
                     continue
                 c = int((i * GRID - view.origin[0]) / view.resolution + half)
                 r = int((j * GRID - view.origin[1]) / view.resolution + half)
@@ -203,18 +203,22 @@ class Navigator:
         """A goal test for covering the room once the frontiers are gone: a free lattice point at least
         `spacing` points (1.5 m) from every point looked around at; None when every free point is near one."""
         i_lo, i_hi, j_lo, j_hi = self.bounds
-        seen = np.array(sorted(visited)) if visited else np.zeros((0, 2))
-        far: set[tuple[int, int]] = set()
-        for i in range(i_lo + 1, i_hi):
-            for j in range(j_lo + 1, j_hi):
-                if not self.free((i, j)) or (i, j) in self.bumped:
-                    continue
-                if len(seen) and np.min(np.abs(seen - (i, j)).max(axis=1)) < spacing:
-                    continue
-                far.add((i, j))
-        if not far:
+        far = _far_from(visited, spacing)
+        goals = {(i, j) for i in range(i_lo + 1, i_hi) for j in range(j_lo + 1, j_hi)
+                 if self.free((i, j)) and (i, j) not in self.bumped and far((i, j))}
+        if not goals:
             return None
-        return lambda i, j, h: (i, j) in far
+        return lambda i, j, h: (i, j) in goals
+
+
+def _far_from(points: set[tuple[int, int]], spacing: int):
+    """A test: is a lattice point `spacing` or more points (Chebyshev) from every one of `points`?"""
+    seen = np.array(sorted(points)) if points else np.zeros((0, 2), int)
+
+    def far(p: tuple[int, int]) -> bool:
+        return not len(seen) or int(np.abs(seen - p).max(axis=1).min()) >= spacing
+
+    return far
 
 
 def horizon_for(pose: Pose, target: tuple[float, float, float]) -> int:

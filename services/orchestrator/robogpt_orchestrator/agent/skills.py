@@ -193,12 +193,9 @@ class Skills:
                 if await b.act("OpenObject", object_id=o.object_id):
                     if b.known(object_type, self.placed):
                         return True
-                    start = b.observation.pose.horizon
-                    for h in (30, 0, 60):  # a fridge's shelves span the view: tilt through them
-                        if h != start:
-                            await b.look_to(h)
-                            if b.known(object_type, self.placed):
-                                return True
+                    # a fridge's shelves span the view: tilt through them
+                    if await self._tilt_until(lambda: bool(b.known(object_type, self.placed)), (30, 0, 60)):
+                        return True
                     await b.act("CloseObject", object_id=o.object_id)
                 break
         return bool(b.known(object_type, self.placed))
@@ -254,7 +251,7 @@ class Skills:
                 ok = await b.act("PutObject", receptacle=target.object_id)
                 if not ok:
                     refused.add(target.object_id)
-                if ok:
+                else:
                     self.put_into[target.object_type] = target.object_id
                     self.placed.add(held)
                     self.last_put, self.last_put_type = held, step.object
@@ -277,14 +274,23 @@ class Skills:
         if s is None:
             return False
         await self.go_to(Sighting(object_type, self.last_put, s.xyz, s.step))
+        def in_view() -> bool:
+            return any(o.object_id == self.last_put for o in b.visible(object_type))
+
         for turn in range(4):  # it may lie at the receptacle's far end: tilt through the view, then turn
-            for h in (b.observation.pose.horizon, 30, 0, 45, 60):
-                await b.look_to(h)
-                if any(o.object_id == self.last_put for o in b.visible(object_type)):
-                    self.focus = self.last_put
-                    return True
+            if await self._tilt_until(in_view, (b.observation.pose.horizon, 30, 0, 45, 60)):
+                self.focus = self.last_put
+                return True
             if turn < 3:
                 await b.act("RotateRight")
+        return False
+
+    async def _tilt_until(self, found, horizons: tuple[int, ...]) -> bool:
+        """Look at each horizon in turn until `found()` holds."""
+        for h in horizons:
+            await self.body.look_to(h)
+            if found():
+                return True
         return False
 
     @staticmethod
