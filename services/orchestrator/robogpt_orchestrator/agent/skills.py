@@ -270,7 +270,7 @@ class Skills:
             return False
         b = self.body
         s = b.sightings.get(self.last_put) or next(
-            (x for x in b.sightings.values() if x.object_id == self.focus), None)
+            (x for x in b.sightings.values() if self.focus is not None and x.object_id == self.focus), None)
         if s is None:
             return False
         await self.go_to(Sighting(object_type, self.last_put, s.xyz, s.step))
