@@ -122,7 +122,7 @@ def test_spelling_and_politeness_normalisation(template):
     assert model.spell("put the aple in the fridg") == "put the apple in the fridge"
     from robogpt_planner.slots import model_text
 
-    assert model_text("Hi robot, could you please put the apple away? Thank you so much!") == "put the apple away?"
+    assert model_text("Hi robot, could you please put the apple away? Thank you so much!").startswith("put the apple away? || ")
 
 
 def test_perturbations_are_deterministic():
@@ -135,3 +135,29 @@ def test_perturbations_are_deterministic():
     assert perturb(text, "polite", 0).startswith("Hi robot, could you please put a clean")
     with pytest.raises(ValueError):
         perturb(text, "shout", 0)
+
+
+def test_the_phrases_that_settle_a_slot_are_read_again_as_words_of_their_own():
+    from robogpt_planner.slots import goal_roles, model_text, step_roles
+
+    assert goal_roles("move a magazine from the bed to the side table.") == (
+        "zdthe zdside zdtable zfthe zfbed zoa zomagazine")
+    assert goal_roles("wash the fork") == "zothe zofork"
+    steps = ["walk to the counter.", "pick up the mug on the counter.", "go to the cabinet.", "put the mug in the cabinet."]
+    assert step_roles(steps).split() == ["zlput", "zlthe", "zlmug", "zlin", "zlthe", "zlcabinet", "zmgo", "zmto", "zmthe",
+                                         "zmcabinet", "zppick", "zpup", "zpthe", "zpmug", "zpon", "zpthe", "zpcounter"]
+    assert step_roles(["pick up the knife.", "slice the bread.", "take a slice."]).split()[-3:] == ["zqtake", "zqa", "zqslice"]
+    assert model_text("Put a mug away.", [s.title() + "  " for s in steps] + ["  "]) == (
+        "put a mug away. || " + goal_roles("put a mug away.") + " | " + " ".join(steps) + " || " + step_roles(steps))
+
+
+@pytest.mark.parametrize(("goal", "steps", "receptacle"), [
+    ("Put the toilet paper by the toilet.", ["Go to the sink across the room.", "Pick up the toilet paper roll in the sink.",
+     "Turn around and go to the toilet.", "Put the toilet paper roll on the hanger next to the toilet."], "ToiletPaperHanger"),
+    ("Put a plate with a spoon away.", ["Walk to the round table.", "Pick up the spoon on the table.",
+     "Step to the right to the plate on the table.", "Put the spoon on the plate.", "Pick up the plate from the table.",
+     "Turn around and walk to the coffee maker, look up at the cabinet.", "Put the plate in the cabinet."], "Cabinet"),
+])
+def test_with_steps_the_receptacle_is_where_the_last_step_puts_the_object(template, goal, steps, receptacle):
+    # without the step roles both went where the words are many: the toilet, the table
+    assert template.goals([PlanRequest(instruction=goal, steps=steps)])[0].parent == receptacle

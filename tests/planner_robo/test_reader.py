@@ -76,8 +76,8 @@ def test_a_confident_prior_sets_an_alfred_first_goal_and_leaves_programs_alone()
              "parent": sure(sizes["parent"], v.index("Desk")), "mrecep": sure(sizes["mrecep"], MRECEPS.index("Mug")),
              "toggle": sure(sizes["toggle"], 0)}
     want = Goal(TaskType.PICK_AND_PLACE_WITH_MOVABLE_RECEP, "Pencil", "Desk", mrecep="Mug")
-    steered = kept = 0
-    for seed in range(12):
+    steered = kept = rewritten = 0
+    for seed in range(60):  # 3 of these 60 random decoders read one plain goal
         net = random_net(seed)
         states = np.random.default_rng(seed).normal(size=(12, 384)).astype(np.float32)
         try:
@@ -95,12 +95,13 @@ def test_a_confident_prior_sets_an_alfred_first_goal_and_leaves_programs_alone()
         assert validate(fused.steps) is None
         steered += 1
         out = decode(net, states, prior, 0.95)
-        if not alfred_like(plain) or not alfred_like(fused):  # a program, not one ALFRED goal: the decoder's own
+        if not alfred_like(plain):  # a program, not one ALFRED goal: the decoder's own
             assert out == plain
             kept += 1
-        else:
-            assert out == fused
-    assert steered and kept
+        else:  # one plain goal, the prior's, whatever count or container the decoder would add
+            assert out.goals == [want] and validate(out.steps) is None
+            rewritten += 1
+    assert steered and kept and rewritten
 
 
 def test_only_one_sentence_goals_are_fused() -> None:
@@ -197,6 +198,20 @@ def test_template_prior_is_a_distribution_over_the_decoder_slots() -> None:
     assert mix(None, None, Fusion(alpha=0.5)) is None
     with pytest.raises(ValueError):
         Fusion(alpha=1.5)
+
+
+def test_the_task_prior_counts_the_template_word_on_the_slots_each_task_leaves_empty() -> None:
+    # the task classifier leans to the movable receptacle, but the template is sure there is none
+    scores = {"task_type": {"pick_and_place_with_movable_recep": 0.5, "pick_and_place_simple": 0.3,
+                            "look_at_obj_in_light": -1.0},
+              "object": {"Mug": 1.0}, "sliced": {"False": 1.0, "True": -1.0},
+              "parent": {"Dresser": 1.0, "None": -1.0}, "mrecep": {"None": 1.0, "Plate": -0.6},
+              "toggle": {"None": 1.0, "DeskLamp": -1.0}}
+    task = dict(zip(TASKS, template_prior(scores, 1.0)["task"], strict=True))
+    # simple: 0.3 + parent 1.0 + no mrecep 1.0 + no lamp 1.0; movable: 0.5 + 1.0 - 0.6 + 1.0; look: -1 - 1 + 1 - 1
+    assert np.isclose(task["pick_and_place_simple"] - task["pick_and_place_with_movable_recep"], 3.3 - 1.9)
+    assert np.isclose(task["pick_and_place_simple"] - task["look_at_obj_in_light"], 3.3 + 2.0)
+    assert np.isnan(task["pick_heat_then_place_in_recep"]) and np.isnan(task["END"])
 
 
 def test_unknown_reader_kind_is_refused(tmp_path: Path) -> None:

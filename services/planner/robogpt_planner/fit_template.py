@@ -20,10 +20,13 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--train", type=Path, default=REPO_DATA / "alfred" / "alfred_train.jsonl.zst")
     parser.add_argument("--out", type=Path, default=PACKAGE_DATA)
+    parser.add_argument("--only", choices=("template_goal", "template_steps"), help="fit one of the two")
     args = parser.parse_args(argv)
     records = [r for r in read_jsonl(args.train) if r.get("in_oct21_split", True)]
     args.out.mkdir(parents=True, exist_ok=True)
     for name, with_steps in (("template_goal", False), ("template_steps", True)):
+        if args.only and name != args.only:
+            continue
         model = SlotModel.fit(records, with_steps=with_steps)
         path = args.out / f"{name}.npz"
         model.save(path)

@@ -43,12 +43,63 @@ _POLITE = re.compile(
 )
 
 
-def model_text(instruction: str, steps: Sequence[str] | None = None) -> str:
-    """What the classifier reads: the goal without politeness, then (with-steps model) the
-    step-by-step instructions."""
-    text = " ".join(_POLITE.sub(" ", instruction.lower()).split())
+_PICKUP = re.compile(r"\b(?:pick|grab|take|get|lift|remove|retrieve|collect|hold)\b")
+
+
+def _tagged(tag: str, step: str) -> str:
+    return " ".join(tag + w for w in re.findall(r"[a-z]+", step))
+
+
+def step_roles(steps: Sequence[str]) -> str:
+    """The steps whose words settle a slot, again as words of their own (`zl` + word, ...): the
+    last step (where the object ends up: the receptacle, or the lamp), the one before it (the
+    movable receptacle picked up, the object taken out of the microwave), the first and the last
+    pick-up step (the object, a knife first when it is sliced). In the plain bag of words, the
+    counter walked past weighs as much as the cabinet the object goes into."""
+    picks = [s for s in steps if _PICKUP.search(s)]
+    roles = [("zl", steps[-1]), ("zm", steps[-2] if len(steps) > 1 else None),
+             ("zp", picks[0] if picks else None), ("zq", picks[-1] if len(picks) > 1 else None)]
+    return " ".join(_tagged(tag, step) for tag, step in roles if step)
+
+
+_DESTINATION = frozenset("to in into on onto inside under beneath by at near atop beside next".split())
+_PHRASE_END = _DESTINATION | {"from", "with", "off", "out", "and", "then", "while", "after", "before"}
+
+
+def _phrase(words: Sequence[str], ends: frozenset[str] | set[str]) -> list[str]:
+    out = []
+    for w in words:
+        if w in ends:
+            break
+        out.append(w)
+    return out
+
+
+def goal_roles(goal: str) -> str:
+    """The goal's phrases that settle a slot, again as words of their own: what follows the verb
+    (`zo`, the object), what follows "from" (`zf`, where it is now: not the receptacle) and what
+    follows the last of to / in / on / ... (`zd`, where it goes). "Move a magazine from the bed
+    to the table": the bag of words cannot tell the bed from the table."""
+    words = re.findall(r"[a-z]+", goal)
+    of_ends = _PHRASE_END | {"of"}
+    dest = [i for i, w in enumerate(words) if w in _DESTINATION]
+    roles = ["zd" + w for w in _phrase(words[dest[-1] + 1:], _PHRASE_END)] if dest else []
+    for i, w in enumerate(words):
+        if w == "from":
+            roles += ["zf" + x for x in _phrase(words[i + 1:], of_ends)]
+    roles += ["zo" + x for x in _phrase(words[1:], of_ends)]
+    return " ".join(roles)
+
+
+def model_text(instruction: str, steps: Sequence[str] | None = None, *, roles: bool = True) -> str:
+    """What the classifier reads: the goal without politeness and its `goal_roles`, then
+    (with-steps model) the step-by-step instructions and their `step_roles` (`roles=False`: the
+    text alone, to tell whether it has any word the classifier knows)."""
+    goal = " ".join(_POLITE.sub(" ", instruction.lower()).split())
+    steps = [s for s in (" ".join(s.lower().split()) for s in steps or ()) if s]
+    text = goal + (" || " + goal_roles(goal) if roles else "")
     if steps:
-        text += " | " + " ".join(" ".join(s.lower().split()) for s in steps)
+        text += " | " + " ".join(steps) + (" || " + step_roles(steps) if roles else "")
     return text
 
 

@@ -4,8 +4,7 @@ Classify the ALFRED task type and its argument slots from the text (TF-IDF + lin
 ALFRED train, `slots.py`), decode the best consistent combination (`decode.py`), apply the
 count / already-sliced / environment rules, and expand the template (spec/plan.md). A request
 with `steps` uses the model fitted on goal + step-by-step text. Every plan it returns is valid by
-construction (known types, receptacles that accept the object). With steps, the goal-only model's
-scores are added at half weight (85.5 % instead of 83.5 % on valid_seen).
+construction (known types, receptacles that accept the object).
 """
 
 from __future__ import annotations
@@ -22,15 +21,6 @@ from robogpt_planner.backends.base import BackendPlan
 from robogpt_planner.decode import apply_text_rules, decode_goal
 from robogpt_planner.phrases import subgoals
 from robogpt_planner.slots import SlotModel, model_text
-
-
-GOAL_WEIGHT_WITH_STEPS = 0.5  # picked among {0, 0.3, 0.5, 1} on valid_seen (docs/planner.md)
-
-
-def _combine(steps: dict[str, dict[str, float]], goal: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
-    """Per slot and class: the with-steps model's score + GOAL_WEIGHT_WITH_STEPS x the goal model's."""
-    return {slot: {c: v + GOAL_WEIGHT_WITH_STEPS * goal[slot].get(c, -1e3) for c, v in classes.items()}
-            for slot, classes in steps.items()}
 
 
 class TemplateBackend:
@@ -70,19 +60,14 @@ class TemplateBackend:
                 continue
             model = self._models[with_steps]
             texts = [model.spell(model_text(requests[i].instruction, requests[i].steps)) for i in idx]
-            all_scores = model.scores(texts)
-            if with_steps:  # the goal-only model's view too, at half weight
-                goal_model = self._models[False]
-                goal_texts = [goal_model.spell(model_text(requests[i].instruction)) for i in idx]
-                all_scores = [_combine(s, g) for s, g in zip(all_scores, goal_model.scores(goal_texts), strict=True)]
-            for i, scores in zip(idx, all_scores, strict=True):
+            for i, scores in zip(idx, model.scores(texts), strict=True):
                 goal = decode_goal(scores)
                 out[i] = apply_text_rules(goal, requests[i].instruction, requests[i].prefix)
         return [g for g in out if g is not None]
 
     def _known_words(self, request: PlanRequest) -> bool:
         model = self._models[bool(request.steps)]
-        return model.features([model_text(request.instruction, request.steps)]).nnz > 0
+        return model.features([model_text(request.instruction, request.steps, roles=False)]).nnz > 0
 
     async def plan(self, request: PlanRequest) -> BackendPlan:
         result = (await self.plan_batch([request]))[0]

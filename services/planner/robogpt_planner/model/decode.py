@@ -105,10 +105,13 @@ def _pick(lp: np.ndarray, allowed: np.ndarray | None = None) -> tuple[float, int
     return float(lp[i]), i
 
 
-def choose_goal(task: TaskType, lp: dict[str, np.ndarray],
-                avoid: Goal | None = None) -> tuple[float, dict[str, int], Goal] | None:
+def choose_goal(task: TaskType, lp: dict[str, np.ndarray], avoid: Goal | None = None,
+                plain: bool = False) -> tuple[float, dict[str, int], Goal] | None:
     """The best allowed slot values for `task` given the slot log-probabilities of one position;
-    `avoid` (the goal before) is never repeated: repeating a goal is written as a count."""
+    `avoid` (the goal before) is never repeated: repeating a goal is written as a count. `plain`:
+    only a plain ALFRED goal (`alfred_like`): the task's own count, no closed container, the
+    microwave, the sink."""
+    only = np.array([0])
     types = vocab().types
     look = task is T.LOOK_AT_OBJ_IN_LIGHT
     movable = task is T.PICK_AND_PLACE_WITH_MOVABLE_RECEP
@@ -121,11 +124,11 @@ def choose_goal(task: TaskType, lp: dict[str, np.ndarray],
         row = dict.fromkeys(SLOTS, IGNORE)
         row.update(task=TASKS.index(task.value), object=o, sliced=s)
         total = float(scores[k])
-        picks = [("container", _allowed("container", x) if not s else np.array([0]))]
+        picks = [("container", _allowed("container", x) if not (s or plain) else only)]
         if look:
             picks.append(("toggle", None))
         else:
-            picks.append(("count", None))
+            picks.append(("count", np.array([int(task is T.PICK_TWO_OBJ_AND_PLACE)]) if plain else None))
             holder = x
             if movable:
                 m = _pick(lp["mrecep"], _allowed("mrecep", x, (types[o],)))
@@ -136,9 +139,9 @@ def choose_goal(task: TaskType, lp: dict[str, np.ndarray],
                 holder = MRECEPS[m[1]]
             picks.append(("parent", _allowed("parent", holder, (types[o], holder))))
         if task is T.PICK_HEAT_THEN_PLACE:
-            picks.append(("heat_source", None))
+            picks.append(("heat_source", only if plain else None))
         if task is T.PICK_CLEAN_THEN_PLACE:
-            picks.append(("basin", _allowed("basin", x)))
+            picks.append(("basin", only if plain else _allowed("basin", x)))
         ok = True
         for slot, allowed in picks:
             got = _pick(lp[slot], allowed)
@@ -191,8 +194,8 @@ def decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | N
 
     `prior` (log-probabilities of the first goal's ALFRED slots: the slot reader's and/or the
     template's, `model/fusion.py`) is fused at the first position with weight `alpha`, but only
-    where the decoder alone reads one plain ALFRED goal and the fused reading is one too: the
-    readers know ALFRED's single tasks, not counts, closed containers or several goals."""
+    where the decoder alone reads one plain ALFRED goal, and the fused reading is one plain goal:
+    the readers know ALFRED's single tasks, not counts, closed containers or several goals."""
     out = decode_batch(net, [states], [prior], [alpha])[0]
     if isinstance(out, NoValidPlan):
         raise out
@@ -236,12 +239,10 @@ def decode_batch(net: PlannerNet, states: Sequence[np.ndarray], priors: Sequence
         if isinstance(p, NoValidPlan) or priors[i] is None or alphas[i] <= 0 or not alfred_like(p):
             out.append(p)
             continue
-        try:
-            fused = _drive(_reading(priors[i], alphas[i]), positions[i])
+        try:  # the decoder read one plain goal: the fused reading rewrites it as one plain goal
+            out.append(_drive(_reading(priors[i], alphas[i], plain=True), positions[i]))
         except NoValidPlan:
             out.append(p)
-            continue
-        out.append(fused if alfred_like(fused) else p)
     return out
 
 
@@ -285,13 +286,15 @@ def _drive(reading: Generator, positions: _Positions) -> Decoded:
             return done.value
 
 
-def _reading(prior: dict[str, np.ndarray] | None = None, alpha: float = 0.0) -> Generator:
-    """One constrained reading, goal by goal: yields the goal prefix (rows) whose slot
-    log-probabilities it needs next and is sent them; returns the Decoded (raises NoValidPlan)."""
+def _reading(prior: dict[str, np.ndarray] | None = None, alpha: float = 0.0, plain: bool = False) -> Generator:
+    """One constrained reading, goal by goal (`plain`: one plain ALFRED goal): yields the goal
+    prefix (rows) whose slot log-probabilities it needs next and is sent them; returns the
+    Decoded (raises NoValidPlan)."""
+    limit = 1 if plain else MAX_GOALS
     rows: list[list[int]] = [[IGNORE] * len(SLOTS)]
     goals: list[Goal] = []
     total = 0.0
-    for t in range(MAX_GOALS + 1):
+    for t in range(limit + 1):
         lp = yield [list(r) for r in rows]
         if t == 0 and prior is not None and alpha > 0:
             lp = fuse(lp, prior, alpha)
@@ -304,9 +307,9 @@ def _reading(prior: dict[str, np.ndarray] | None = None, alpha: float = 0.0) -> 
                     chosen = "end"
                     break
                 continue
-            if t == MAX_GOALS:
+            if t == limit:
                 continue
-            found = choose_goal(TaskType(name), lp, goals[-1] if goals else None)
+            found = choose_goal(TaskType(name), lp, goals[-1] if goals else None, plain)
             if found is not None:
                 candidates.append((float(lp["task"][i]) + found[0], found[1], found[2]))
                 if not JOINT_TASKS:

@@ -17,6 +17,7 @@ from functools import cache
 import numpy as np
 from robogpt_planner.model.program import MRECEPS, TASKS, TOGGLES, vocab
 from robogpt_planner.model.reader import READER_SLOTS
+from robogpt_planner.slots import NONE
 
 
 
@@ -46,13 +47,34 @@ def _spaces() -> dict[str, tuple[str, tuple[str, ...]]]:
             "parent": ("parent", types), "mrecep": ("mrecep", MRECEPS), "toggle": ("toggle", TOGGLES)}
 
 
+_FILLED = {"look_at_obj_in_light": ("toggle",), "pick_and_place_with_movable_recep": ("parent", "mrecep")}
+
+
+def _task_values(scores: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
+    """Each task's decision value plus, as in the template's own decode (`decode.py`), the
+    template's word on the slots the task fills or leaves empty: the best real value of a slot it
+    fills (the lamp, the movable receptacle), the "None" value of one it leaves empty. The decoder's
+    slot spaces have no "None", so without this "no movable receptacle" would count for nothing."""
+    out = {}
+    for task, value in scores["task_type"].items():
+        filled = _FILLED.get(task, ("parent",))
+        for slot in ("parent", "mrecep", "toggle"):
+            if slot in filled:
+                value += max((v for c, v in scores[slot].items() if c != NONE), default=0.0)
+            else:
+                value += scores[slot].get(NONE, 0.0)
+        out[task] = value
+    return out
+
+
 def template_prior(scores: Mapping[str, Mapping[str, float]], beta: float) -> dict[str, np.ndarray]:
-    """The template's per-slot decision values as log-probabilities over the decoder's slot values.
-    A value the template never saw in ALFRED (a pre-sliced type, an object ALFRED lacks) is NaN:
-    no opinion, so the decoder's score of it stands (`decode.fuse`)."""
+    """The template's per-slot decision values as log-probabilities over the decoder's slot values
+    (the task's with `_task_values`). A value the template never saw in ALFRED (a pre-sliced type,
+    an object ALFRED lacks) is NaN: no opinion, so the decoder's score of it stands (`decode.fuse`)."""
     out = {}
     for slot, (name, classes) in _spaces().items():
-        logits = np.array([scores[name].get(c, np.nan) for c in classes], dtype=np.float64) * beta
+        values = _task_values(scores) if name == "task_type" else scores[name]
+        logits = np.array([values.get(c, np.nan) for c in classes], dtype=np.float64) * beta
         known = ~np.isnan(logits)
         out[slot] = logits - np.logaddexp.reduce(logits[known])
     return out
@@ -74,26 +96,25 @@ def mix(reader: Mapping[str, np.ndarray] | None, template: Mapping[str, np.ndarr
 
 class TemplateReading:
     """The template backend's two classifiers, read as the robo model's prior (same text rules:
-    politeness stripped, spelling corrected; with steps the goal-only model counts at half weight)."""
+    politeness stripped, spelling corrected; the with-steps model where there are steps)."""
 
     def __init__(self, goal_model, steps_model) -> None:
         from robogpt_planner.slots import SlotModel
 
-        self.goal = SlotModel.load(goal_model)
-        self.steps = SlotModel.load(steps_model)
+        self.models = {False: SlotModel.load(goal_model), True: SlotModel.load(steps_model)}
 
     def scores(self, text: str, steps: Sequence[str] | None) -> dict[str, dict[str, float]]:
         return self.scores_batch([(text, steps)])[0]
 
     def scores_batch(self, items: Sequence[tuple[str, Sequence[str] | None]]) -> list[dict[str, dict[str, float]]]:
-        """`scores` of many (text, steps) inputs, each classifier run once over all of them."""
-        from robogpt_planner.backends.template import _combine
+        """`scores` of many (text, steps) inputs, each classifier run once over its inputs."""
         from robogpt_planner.slots import model_text
 
-        goals = self.goal.scores([self.goal.spell(model_text(text)) for text, _ in items])
-        stepped = [i for i, (_, steps) in enumerate(items) if steps]
-        with_steps = self.steps.scores([self.steps.spell(model_text(*items[i])) for i in stepped]) if stepped else []
-        out = list(goals)
-        for i, sc in zip(stepped, with_steps, strict=True):
-            out[i] = _combine(sc, goals[i])
+        out: list[dict[str, dict[str, float]]] = [{}] * len(items)
+        for with_steps, model in self.models.items():
+            idx = [i for i, (_, steps) in enumerate(items) if bool(steps) == with_steps]
+            if idx:
+                scores = model.scores([model.spell(model_text(*items[i])) for i in idx])
+                for i, sc in zip(idx, scores, strict=True):
+                    out[i] = sc
         return out

@@ -175,10 +175,12 @@ def train_reader(dataset: str | Path, work_dir: str | Path, *, steps: bool, cfg:
 # generalization_dev (docs/planner_model.md)
 DEFAULT_LAYERS = {"goal": 6, "steps": 2}
 DEFAULT_EPOCHS = {"goal": 3, "steps": 1}
-# both kinds: the template alone. Neither reader added to it on valid_seen: goal-only 79.0 % with a
-# 6-layer goal reader (1,400 of its 2,298 steps) against 78.8 %; goal + steps 85.5 % with the
-# 2-layer steps reader (reader_share 0.3-0.5) against 85.7 % (docs/planner_model.md)
-DEFAULT_FUSION = {"goal": Fusion(alpha=0.5, reader_share=0.0, template_beta=3.0),
+# both kinds: the template alone, alpha 0.7 (valid_seen goal-only 78.2 / 78.9 / 78.5 / 78.0 % at
+# alpha 0.5 / 0.7 / 0.85 / 1; with steps 89.0 / 89.1 / 89.1 % at 0.7 / 0.85 / 1). Neither reader
+# added to the earlier template (before its role words): goal-only 79.0 % with a 6-layer goal reader
+# (1,400 of its 2,298 steps) against 78.8 %; goal + steps 85.5 % with the 2-layer steps reader
+# (reader_share 0.3-0.5) against 85.7 % (docs/planner_model.md)
+DEFAULT_FUSION = {"goal": Fusion(alpha=0.7, reader_share=0.0, template_beta=3.0),
                   "steps": Fusion(alpha=0.7, reader_share=0.0, template_beta=3.0)}
 
 
