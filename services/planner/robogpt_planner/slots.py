@@ -238,6 +238,20 @@ class SlotModel:
         return cls(vectorizers, heads, meta)
 
 
+def read_scores(models: Mapping[bool, SlotModel],
+                items: Sequence[tuple[str, Sequence[str] | None]]) -> list[dict[str, dict[str, float]]]:
+    """`SlotModel.scores` of many (goal, steps) inputs, each read by the model of its kind
+    (`models[True]` where there are steps), spelling corrected; each model runs once."""
+    out: list[dict[str, dict[str, float]]] = [{}] * len(items)
+    for with_steps, model in models.items():
+        idx = [i for i, (_, steps) in enumerate(items) if bool(steps) == with_steps]
+        if idx:
+            scores = model.scores([model.spell(model_text(*items[i])) for i in idx])
+            for i, sc in zip(idx, scores, strict=True):
+                out[i] = sc
+    return out
+
+
 def fingerprint(records: Sequence[Mapping[str, Any]]) -> str:
     """A short hash of the training texts and labels (which data a shipped model was fitted on)."""
     h = hashlib.sha256()

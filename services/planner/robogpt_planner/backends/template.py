@@ -20,7 +20,7 @@ from robogpt_shared.plan import Goal, PlanError, expand
 from robogpt_planner.backends.base import BackendPlan
 from robogpt_planner.decode import apply_text_rules, decode_goal
 from robogpt_planner.phrases import subgoals
-from robogpt_planner.slots import SlotModel, model_text
+from robogpt_planner.slots import SlotModel, model_text, read_scores
 
 
 class TemplateBackend:
@@ -53,17 +53,9 @@ class TemplateBackend:
         """The decoded goal of each request (exposed for evaluation: task-type confusion)."""
         if not self._models:
             raise BackendUnavailable(self.not_ready_reason() or "not ready")
-        out: list[Goal | None] = [None] * len(requests)
-        for with_steps in (False, True):
-            idx = [i for i, r in enumerate(requests) if bool(r.steps) == with_steps]
-            if not idx:
-                continue
-            model = self._models[with_steps]
-            texts = [model.spell(model_text(requests[i].instruction, requests[i].steps)) for i in idx]
-            for i, scores in zip(idx, model.scores(texts), strict=True):
-                goal = decode_goal(scores)
-                out[i] = apply_text_rules(goal, requests[i].instruction, requests[i].prefix)
-        return [g for g in out if g is not None]
+        scores = read_scores(self._models, [(r.instruction, r.steps) for r in requests])
+        return [apply_text_rules(decode_goal(sc), r.instruction, r.prefix)
+                for r, sc in zip(requests, scores, strict=True)]
 
     def _known_words(self, request: PlanRequest) -> bool:
         model = self._models[bool(request.steps)]

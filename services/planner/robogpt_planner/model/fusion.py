@@ -108,13 +108,6 @@ class TemplateReading:
 
     def scores_batch(self, items: Sequence[tuple[str, Sequence[str] | None]]) -> list[dict[str, dict[str, float]]]:
         """`scores` of many (text, steps) inputs, each classifier run once over its inputs."""
-        from robogpt_planner.slots import model_text
+        from robogpt_planner.slots import read_scores
 
-        out: list[dict[str, dict[str, float]]] = [{}] * len(items)
-        for with_steps, model in self.models.items():
-            idx = [i for i, (_, steps) in enumerate(items) if bool(steps) == with_steps]
-            if idx:
-                scores = model.scores([model.spell(model_text(*items[i])) for i in idx])
-                for i, sc in zip(idx, scores, strict=True):
-                    out[i] = sc
-        return out
+        return read_scores(self.models, items)
