@@ -102,8 +102,11 @@ def test_start_an_episode_from_the_form_follow_it_live_then_replay_it(stack, pag
     page.keyboard.press("Home")
     for _ in range(3):
         page.keyboard.press("ArrowRight")
+    # a frame is shown once its images have loaded (`complete` can be true a moment before the load
+    # event); its log row is marked in the same turn
     page.wait_for_function("() => document.querySelector('#view-rgb').src.endsWith('/frames/3/rgb.png')"
-                           " && document.querySelector('#view-rgb').complete", timeout=30_000)
+                           " && document.querySelector('#view-rgb').complete"
+                           " && document.querySelector('#log tr.current td')?.textContent === '3'", timeout=30_000)
     assert counter(page)[0] == 3
     assert page.locator("#log tr.current td").first.inner_text() == "3"
     assert page.locator("#map polygon.agent").count() == 1 and page.locator("#map circle.obj").count() > 0
