@@ -234,10 +234,13 @@
     });
     es.addEventListener("status", async (ev) => {
       const d = JSON.parse(ev.data);
-      st.episode.status = d.status; renderStatus();
-      if (["succeeded", "failed", "cancelled"].includes(d.status)) {
-        es.close();
-        await load(false);  // the final plan, metrics and failure
+      if (!["succeeded", "failed", "cancelled"].includes(d.status)) { st.episode.status = d.status; renderStatus(); return; }
+      es.close();
+      try {
+        await load(false);  // the final status together with the final plan, metrics and failure
+      } catch (err) {
+        st.episode.status = d.status; renderStatus();
+        text(ui.note, "Could not load the episode: " + err.message);
       }
     });
   }
