@@ -72,12 +72,17 @@ def test_start_an_episode_from_the_form_follow_it_live_then_replay_it(stack, pag
     page.select_option("#task", f"trajectory:{TRAJECTORY}")
     assert page.input_value("#instruction")  # prefilled from the trajectory's annotation
     page.fill("#instruction", "Put the soap bottle in the cabinet under the sink.")
+    assert page.input_value("#steps") == ""  # step-by-step instructions only when asked for
+    page.click("#fill-steps")
+    steps = [s for s in page.input_value("#steps").split("\n") if s.strip()]
+    assert len(steps) >= 2
     page.select_option("#planner", "template")
     page.fill("#max-steps", "40")
     page.screenshot(path=artifacts / "01-index.png", full_page=True)
     page.click("#start")
     page.wait_for_url(re.compile(r".*/episodes/[0-9a-f]+/view$"), timeout=15_000)
     episode_id = page.url.rsplit("/", 2)[-2]
+    assert httpx.get(f"{stack}/episodes/{episode_id}").json()["step_instructions"] == [s.strip() for s in steps]
 
     page.wait_for_selector("#plan li:not(.none)", timeout=60_000)  # the plan appears (SSE `plan`)
     page.wait_for_function("() => /Step \\d+ \\/ ([5-9]|\\d\\d+)/.test(document.querySelector('#step-counter').textContent)",

@@ -68,10 +68,13 @@ def test_index_lists_episodes_and_every_form_control_has_a_label(client):
     html = page.text
     assert f'href="/episodes/{eid}/view"' in html and "Put the soap bottle away." in html
     controls = re.findall(r'<(?:input|select|textarea)[^>]*\bid="([^"]+)"', html)
-    assert {"task", "instruction", "planner", "perception", "replan"} <= set(controls)
+    assert {"task", "instruction", "steps", "planner", "perception", "replan"} <= set(controls)
     for cid in controls:
         assert f'<label for="{cid}"' in html, f"no label for #{cid}"
     assert f'value="trajectory:{TASK["trajectory"]}"' in html  # the picker offers the shipped tasks
+    option = re.search(rf'<option value="trajectory:{re.escape(TASK["trajectory"])}"[^>]*>', html)[0]
+    steps = re.search(r'data-steps="([^"]*)"', option)[1].split("\n")  # the annotation's own, for the form
+    assert len(steps) >= 2 and all(s.strip() for s in steps)
     assert '<html lang="en">' in html and "/evaluations/run1/view" in html
 
 

@@ -75,7 +75,8 @@ def index_page(episodes: list[EpisodeSummary], tasks: list[dict[str, str]], eval
         groups.setdefault(t["group"], []).append(t)
     picker = "".join(
         f'<optgroup label="{escape(g)}">' + "".join(
-            f'<option value="{escape(t["value"])}" data-instruction="{escape(t.get("instruction") or "")}">'
+            f'<option value="{escape(t["value"])}" data-instruction="{escape(t.get("instruction") or "")}"'
+            f' data-steps="{escape(t.get("steps") or "")}">'
             f'{escape(t["label"])}</option>' for t in items) + "</optgroup>" for g, items in groups.items())
     evals = "".join(
         f'<li><a href="/evaluations/{escape(e.name)}/view">{escape(e.name)}</a> — {e.episodes} episodes, '
@@ -90,6 +91,10 @@ def index_page(episodes: list[EpisodeSummary], tasks: list[dict[str, str]], eval
   <div class="field wide"><label for="instruction">Instruction</label>
     <input id="instruction" name="instruction" type="text" required maxlength="2000" autocomplete="off"
       placeholder="e.g. Put the soap bottle in the cabinet under the sink."></div>
+  <div class="field wide"><label for="steps">Step-by-step instructions (optional, one a line)</label>
+    <textarea id="steps" name="step_instructions" rows="3" autocomplete="off"
+      placeholder="e.g. Turn left and go to the toilet.&#10;Pick up the soap bottle from the toilet."></textarea>
+    <button type="button" id="fill-steps" class="small">Use the task's own steps</button></div>
   <div class="field"><label for="planner">Planner backend</label>
     <select id="planner" name="planner_backend">{_options(PLANNER_BACKENDS, "robo")}</select></div>
   <div class="field"><label for="perception">Perception backend</label>

@@ -62,10 +62,12 @@ def shipped_tasks(data_dirs: list[Path], limit: int = 200) -> list[dict[str, str
     """The task picker: the shipped valid_seen trajectories, then traj_data.json files in the data folders."""
     from robogpt_simulator.dataset import load_split
 
+    from robogpt_orchestrator.evaluation import step_instructions
     from robogpt_orchestrator.tasks import _annotation
 
     tasks = [{"group": "ALFRED valid_seen (shipped)", "value": f"trajectory:{tid}",
-              "label": tid.split("/", 1)[1], "instruction": _annotation(row, 0) or ""}
+              "label": tid.split("/", 1)[1], "instruction": _annotation(row, 0) or "",
+              "steps": "\n".join(step_instructions(row) or [])}
              for tid, row in sorted(load_split("valid_seen").items())]
     files = []
     for root in data_dirs:

@@ -12,7 +12,22 @@
     const opt = task.options[task.selectedIndex];
     if (opt && opt.dataset.instruction && !instruction.dataset.edited) instruction.value = opt.dataset.instruction;
   }
-  task.addEventListener("change", prefill);
+  const steps = document.getElementById("steps");
+  const fillSteps = document.getElementById("fill-steps");
+  function offerSteps() {
+    const opt = task.options[task.selectedIndex];
+    fillSteps.disabled = !(opt && opt.dataset.steps);
+  }
+  let filled = null;  // the steps last filled from a task: another task's would be wrong for the new one
+  fillSteps.addEventListener("click", () => {
+    const opt = task.options[task.selectedIndex];
+    if (opt && opt.dataset.steps) steps.value = filled = opt.dataset.steps;
+  });
+  task.addEventListener("change", () => {
+    prefill(); offerSteps();
+    if (filled !== null && steps.value === filled) steps.value = "";
+  });
+  offerSteps();
   instruction.addEventListener("input", () => { instruction.dataset.edited = "1"; });
   prefill();
 
@@ -23,8 +38,10 @@
     if (!text) { error.textContent = "Write an instruction first."; instruction.focus(); return; }
     const [kind, ...rest] = task.value.split(":");
     const ref = rest.join(":");
+    const stepLines = steps.value.split("\n").map((l) => l.trim()).filter(Boolean);
     const body = {
       instruction: text,
+      ...(stepLines.length ? { step_instructions: stepLines } : {}),
       task: kind === "file" ? { kind: "alfred", file: ref } : { kind: "alfred", trajectory: ref },
       options: {
         planner_backend: document.getElementById("planner").value,
