@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch
 from robogpt_planner.dataset.validator import validate
-from robogpt_planner.model.decode import NoValidPlan, alfred_like, decode, fuse, read_once
+from robogpt_planner.model.decode import NoValidPlan, alfred_like, decode, decode_batch, fuse, read_once
 from robogpt_planner.model.fusion import Fusion, mix, template_prior
 from robogpt_planner.model.network import NetConfig
 from robogpt_planner.model.predictor import RoboModel, one_sentence
@@ -98,6 +98,8 @@ def test_a_confident_prior_sets_an_alfred_first_goal_and_leaves_programs_alone()
         if not alfred_like(plain):  # a program, not one ALFRED goal: the decoder's own
             assert out == plain
             kept += 1
+            # unless the goal text, read alone, is known to be one plain goal: then the prior's
+            assert decode_batch(net, [states], [prior], [0.95], one_goal=[True])[0].goals == [want]
         else:  # one plain goal, the prior's, whatever count or container the decoder would add
             assert out.goals == [want] and validate(out.steps) is None
             rewritten += 1

@@ -111,3 +111,21 @@ def test_a_batch_answers_what_one_by_one_answers(robo: RoboBackend) -> None:
             assert isinstance(got, UnplannableInstruction) and got.code == exc.code
             continue
         assert [s.text for s in got.steps] == [s.text for s in alone.steps]
+
+
+def test_with_steps_the_goal_text_says_how_many_goals_there_are(robo: RoboBackend) -> None:
+    # an ALFRED valid_seen annotation: read with its steps, the decoder finds a second goal
+    # (pick two remote controls: the steps mention two); the goal sentence alone is one task
+    goal = "Move a watch from a television stand to a small side table."
+    steps = ["Walk very slightly to the left then turn right towards the watch on the TV stand.",
+             "Pick up the watch on the TV stand which is to the right of the television.",
+             "Turn right and walk to the small side table to the right of the television that contains two remote controls.",
+             "Put the watch on top of the credit card on the table."]
+    result = plan(robo, goal, steps=steps)
+    assert [s.text for s in result.steps] == steps_text(Goal(TaskType.PICK_AND_PLACE_SIMPLE, "Watch", "SideTable"))
+    # a compound goal keeps its goals, steps or not
+    compound = plan(robo, "slice a tomato, put the knife in the sink and the slice in the fridge",
+                    steps=["Pick up the knife.", "Slice the tomato.", "Put the knife in the sink.",
+                           "Pick up a tomato slice.", "Put the slice in the fridge."])
+    texts = [s.text for s in compound.steps]
+    assert "Put Knife" in texts and texts.count("Put TomatoSliced") == 1 and "Navigate Fridge" in texts

@@ -204,9 +204,11 @@ def decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | N
 
 @torch.inference_mode()
 def decode_batch(net: PlannerNet, states: Sequence[np.ndarray], priors: Sequence[dict[str, np.ndarray] | None],
-                 alphas: Sequence[float]) -> list[Decoded | NoValidPlan]:
+                 alphas: Sequence[float], one_goal: Sequence[bool] | None = None) -> list[Decoded | NoValidPlan]:
     """`decode` for many inputs: the plain readings step through their goals together, one network
-    pass per position for all of them; the fused readings then reuse those positions."""
+    pass per position for all of them; the fused readings then reuse those positions. `one_goal[i]`:
+    the instruction is known to hold one plain goal (its goal text, read alone, says so), so the
+    prior is fused even where this reading is a program."""
     n, width = len(states), max(len(x) for x in states)
     padded = np.zeros((n, width, states[0].shape[1]), np.float32)
     pad = torch.ones(n, width, dtype=torch.bool)
@@ -236,7 +238,8 @@ def decode_batch(net: PlannerNet, states: Sequence[np.ndarray], priors: Sequence
     out: list[Decoded | NoValidPlan] = []
     for i in range(n):
         p = plain[i]
-        if isinstance(p, NoValidPlan) or priors[i] is None or alphas[i] <= 0 or not alfred_like(p):
+        known = (one_goal is not None and one_goal[i]) or (not isinstance(p, NoValidPlan) and alfred_like(p))
+        if priors[i] is None or alphas[i] <= 0 or not known:
             out.append(p)
             continue
         try:  # the decoder read one plain goal: the fused reading rewrites it as one plain goal

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-from robogpt_planner.model.decode import Decoded, NoValidPlan, decode, decode_batch
+from robogpt_planner.model.decode import Decoded, NoValidPlan, alfred_like, decode_batch
 from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.fusion import TemplateReading, mix, template_prior
 from robogpt_planner.model.reader import READER_SLOTS
@@ -31,6 +31,10 @@ def one_sentence(text: str) -> bool:
 @dataclass(frozen=True)
 class Prediction(Decoded):
     seconds: float = 0.0
+
+
+def _one_plain_goal(d: Decoded | NoValidPlan) -> bool:
+    return not isinstance(d, NoValidPlan) and alfred_like(d)
 
 
 def _clean(text: str) -> str:
@@ -102,8 +106,32 @@ class RoboModel:
             states, prior, alpha = self.read(goal, steps)
         else:
             states, prior, alpha = self.encoder.encode([(goal, steps)])[0], None, 0.0
-        out = decode(self.net, states, prior, alpha)
+        decoded = decode_batch(self.net, [states], [prior], [alpha])
+        out = self._goal_text_decides([(goal, steps)], [states], [(prior, alpha)], decoded)[0]
+        if isinstance(out, NoValidPlan):
+            raise out
         return Prediction(out.goals, out.steps, out.log_prob, time.perf_counter() - start)
+
+    def _goal_text_decides(self, inputs: Sequence[tuple[str, Sequence[str] | None]], states: Sequence,
+                           priors: Sequence[tuple], decoded: list[Decoded | NoValidPlan]) -> list[Decoded | NoValidPlan]:
+        """With steps, the decoder sometimes reads a second goal (or a count) into the steps of one
+        ALFRED task, and then nothing is fused. How many goals an instruction holds is for its goal
+        text to say: where that text, read alone, is one plain goal, the prior is fused into the
+        reading with steps after all (a second MiniLM pass and decode, for those inputs only)."""
+        redo = [j for j, ((_, steps), (prior, _), d) in enumerate(zip(inputs, priors, decoded, strict=True))
+                if steps and prior is not None and not _one_plain_goal(d)]
+        if not redo:
+            return decoded
+        alone = decode_batch(self.net, self.encoder.encode([(inputs[j][0], None) for j in redo]),
+                             [None] * len(redo), [0.0] * len(redo))
+        again = [j for j, a in zip(redo, alone, strict=True) if _one_plain_goal(a)]
+        if again:
+            fused = decode_batch(self.net, [states[j] for j in again], [priors[j][0] for j in again],
+                                 [priors[j][1] for j in again], one_goal=[True] * len(again))
+            decoded = list(decoded)
+            for j, d in zip(again, fused, strict=True):
+                decoded[j] = d
+        return decoded
 
     def predict_batch(self, items: Sequence[tuple[str, Sequence[str] | None, bool]],
                       chunk: int = 32) -> list[Prediction | NoValidPlan]:
@@ -125,6 +153,7 @@ class RoboModel:
             priors = [self._prior(*prepared[i][:2], scores=scores.get(i)) if prepared[i][2] else (None, 0.0)
                       for i in idx]
             decoded = decode_batch(self.net, states, [p for p, _ in priors], [a for _, a in priors])
+            decoded = self._goal_text_decides([prepared[i][:2] for i in idx], states, priors, decoded)
             share = (time.perf_counter() - start) / len(idx)
             for i, d in zip(idx, decoded, strict=True):
                 out[i] = d if isinstance(d, NoValidPlan) else Prediction(d.goals, d.steps, d.log_prob, share)
