@@ -9,6 +9,7 @@ import time
 import pytest
 from robogpt_planner.backends.robo import RoboBackend
 from robogpt_planner.dataset.validator import validate
+from robogpt_planner.model.predictor import RoboModel
 from robogpt_planner.model.weights import CONFIG, DEFAULT_DIR, WEIGHTS
 from robogpt_shared.contracts.planner import PlanRequest, UnplannableInstruction
 from robogpt_shared.plan import Goal, TaskType, expand
@@ -58,6 +59,20 @@ def test_clear_instructions_get_the_canonical_plan(robo: RoboBackend, text: str,
 def test_noise_does_not_change_the_plan(robo: RoboBackend, text: str) -> None:
     want = steps_text(Goal(TaskType.PICK_CLEAN_THEN_PLACE, "DishSponge", "CounterTop"))
     assert [s.text for s in plan(robo, text).steps] == want
+
+
+def test_courtesy_is_not_a_second_sentence() -> None:
+    # the template prior is fused into one-sentence goals only; "Thank you!" is no second one
+    assert RoboModel._inputs("Hi robot, could you please put the apple away? Thank you so much!", None, True) == (
+        "put the apple away?", None, True)
+    assert RoboModel._inputs("The fridge is broken. Put the apple away.", None, True)[2] is False
+
+
+@pytest.mark.parametrize("text", ["Examine the vase by lamplight.", "Put a watch on the corner table.",
+                                  "To place the soap on the rack."])
+def test_courtesy_around_an_alfred_goal_changes_nothing(robo: RoboBackend, text: str) -> None:
+    polite = f"Hi robot, could you please {text[:1].lower()}{text[1:].rstrip('.')}? Thank you so much!"
+    assert [s.text for s in plan(robo, polite).steps] == [s.text for s in plan(robo, text).steps]
 
 
 @pytest.mark.parametrize("text", [

@@ -39,8 +39,14 @@ _VECTORIZERS: dict[str, dict[str, Any]] = {
 _POLITE = re.compile(
     r"\b(?:please|pls|kindly|thank you(?: so much| very much)?|thanks(?: a lot)?|could you(?: please)?|"
     r"would you(?: please)?|can you(?: please)?|would you mind|i would like you to|i'd like you to|"
-    r"(?:hi|hello|hey)(?: there)?(?: robot)?|dear robot|be so kind as to|if you don't mind)\b[,!?.]*"
+    r"(?:hi|hello|hey)(?: there)?(?: robot)?|dear robot|be so kind as to|if you don't mind)\b[,!?.]*",
+    re.IGNORECASE,
 )
+
+
+def without_courtesy(text: str) -> str:
+    """The text without greetings, "please", "could you" or "thank you": what it asks stays."""
+    return " ".join(_POLITE.sub(" ", text).split())
 
 
 _PICKUP = re.compile(r"\b(?:pick|grab|take|get|lift|remove|retrieve|collect|hold)\b")
@@ -95,7 +101,7 @@ def model_text(instruction: str, steps: Sequence[str] | None = None, *, roles: b
     """What the classifier reads: the goal without politeness and its `goal_roles`, then
     (with-steps model) the step-by-step instructions and their `step_roles` (`roles=False`: the
     text alone, to tell whether it has any word the classifier knows)."""
-    goal = " ".join(_POLITE.sub(" ", instruction.lower()).split())
+    goal = without_courtesy(instruction.lower())
     steps = [s for s in (" ".join(s.lower().split()) for s in steps or ()) if s]
     text = goal + (" || " + goal_roles(goal) if roles else "")
     if steps:

@@ -15,6 +15,7 @@ from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.fusion import TemplateReading, mix, template_prior
 from robogpt_planner.model.reader import READER_SLOTS
 from robogpt_planner.model.weights import DEFAULT_DIR, load_readers, load_weights
+from robogpt_planner.slots import without_courtesy
 
 LAST = 6  # MiniLM's last layer: the decoder reads its states
 
@@ -92,7 +93,8 @@ class RoboModel:
 
     @staticmethod
     def _inputs(goal: str, steps: Sequence[str] | None, fuse: bool) -> tuple[str, list[str] | None, bool]:
-        goal = _clean(goal)[:MAX_CHARS]
+        # "Hi robot, could you please ...? Thank you!" is one sentence of what to do, as ALFRED's are
+        goal = (without_courtesy(goal) or _clean(goal))[:MAX_CHARS]
         steps = [_clean(s) for s in steps or () if _clean(s)] or None
         return goal, steps, fuse and one_sentence(goal)
 
