@@ -68,8 +68,9 @@ def test_courtesy_is_not_a_second_sentence() -> None:
     assert RoboModel._inputs("The fridge is broken. Put the apple away.", None, True)[2] is False
 
 
-@pytest.mark.parametrize("text", ["Examine the vase by lamplight.", "Put a watch on the corner table.",
-                                  "To place the soap on the rack."])
+# ALFRED valid_seen goals whose plan, wrapped in courtesy, was the decoder's alone before
+@pytest.mark.parametrize("text", ["Turn on the lamp in the living room.", "Put a bowl on a table.",
+                                  "Put one remote on a chair."])
 def test_courtesy_around_an_alfred_goal_changes_nothing(robo: RoboBackend, text: str) -> None:
     polite = f"Hi robot, could you please {text[:1].lower()}{text[1:].rstrip('.')}? Thank you so much!"
     assert [s.text for s in plan(robo, polite).steps] == [s.text for s in plan(robo, text).steps]
