@@ -97,3 +97,24 @@ def test_build_output_loads_with_hf_datasets(tmp_path: Path) -> None:
     build(ROOT / "data/alfred/alfred_train.jsonl.zst", tmp_path, seed=0, counts=counts, limit_alfred=10)
     ds = datasets.load_dataset("json", data_files=str(tmp_path / "planning.jsonl"), split="train")
     assert len(ds) == 20 + 21 and "program" in ds.column_names
+
+
+def test_the_held_out_multigoal_file_holds_the_held_out_goal_only_compound_and_long(tmp_path: Path) -> None:
+    from robogpt_planner.dataset import heldout
+    from robogpt_planner.model.data import is_holdout
+
+    ids = [f"compound/{n}" for n in range(400)]
+    held = {i for i in ids if is_holdout(i, 0.02)}
+    assert 0 < len(held) < len(ids)
+    plan = ["Navigate Apple", "Pickup Apple", "Navigate Fridge", "Open Fridge", "Put Apple", "Close Fridge"]
+    rows = [{"id": i, "category": "compound", "instruction": "x", "steps": [], "plan": plan} for i in ids]
+    long_id, quantity_id = (next(f"{c}/{n}" for n in range(10_000) if is_holdout(f"{c}/{n}", 0.02))
+                            for c in ("long", "quantity"))
+    # held out too, but with steps / of another category
+    rows += [{"id": long_id, "category": "long", "instruction": "x", "steps": ["a step"], "plan": plan},
+             {"id": quantity_id, "category": "quantity", "instruction": "x", "steps": [], "plan": plan}]
+    path = tmp_path / "planning.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    got = heldout.records(path)
+    assert {r["id"] for r in got} == held
+    assert got[0]["plan"][3] == {"action": "Open", "object": "Fridge"}

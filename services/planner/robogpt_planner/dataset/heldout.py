@@ -1,0 +1,50 @@
+"""The planning dataset's held-out templated examples as a `robogpt plan eval` file.
+
+`robogpt train planner` keeps a stable 2 % of the examples out of training (`model.data.is_holdout`,
+by a hash of the id). Their goal-only compound and long instructions, with their canonical plans,
+are what `data/planner/heldout_multigoal.jsonl.zst` holds:
+
+    robogpt data build && python -m robogpt_planner.dataset.heldout
+    robogpt plan eval data/planner/heldout_multigoal.jsonl.zst --backend robo
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import sys
+from pathlib import Path
+
+from robogpt_planner.model.data import is_holdout
+from robogpt_planner.model.train import TrainConfig
+from robogpt_shared.contracts.plan import PlanStep
+
+CATEGORIES = ("compound", "long")
+
+
+def records(dataset: Path) -> list[dict]:
+    share = TrainConfig().holdout
+    out = []
+    with dataset.open() as lines:
+        for line in lines:
+            e = json.loads(line)
+            if e["category"] in CATEGORIES and not e["steps"] and is_holdout(e["id"], share):
+                plan = [PlanStep.parse(s).model_dump(mode="json") for s in e["plan"]]
+                out.append({"id": e["id"], "category": e["category"], "instruction": e["instruction"], "plan": plan})
+    return out
+
+
+def main(dataset: str = "data/planning/build/planning.jsonl",
+         out: str = "data/planner/heldout_multigoal.jsonl.zst") -> None:
+    import zstandard
+
+    rows = records(Path(dataset))
+    text = io.StringIO()
+    for r in rows:
+        text.write(json.dumps(r) + "\n")
+    Path(out).write_bytes(zstandard.ZstdCompressor(level=19).compress(text.getvalue().encode()))
+    print(f"{len(rows)} held-out compound / long examples -> {out}")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
