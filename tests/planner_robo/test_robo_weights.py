@@ -100,6 +100,16 @@ def test_prefix_switches_to_the_stove(robo: RoboBackend) -> None:
     assert "Navigate StoveBurner" in [s.text for s in result.steps]
 
 
+def test_tasks_said_in_sequence_are_read_one_clause_at_a_time(robo: RoboBackend) -> None:
+    # read whole, the decoder finds two of the three goals
+    text = ("Move a spray bottle to the counter; then move a cool lettuce into the cooking pot, "
+            "then place a remote on a couch.")
+    want = [Goal(TaskType.PICK_AND_PLACE_SIMPLE, "SprayBottle", "CounterTop"),
+            Goal(TaskType.PICK_COOL_THEN_PLACE, "Lettuce", "Pot"),
+            Goal(TaskType.PICK_AND_PLACE_SIMPLE, "RemoteControl", "Sofa")]
+    assert [s.text for s in plan(robo, text).steps] == [t for g in want for t in steps_text(g)]
+
+
 def test_latency_is_tens_of_milliseconds(robo: RoboBackend) -> None:
     times = []
     for _ in range(9):
@@ -118,6 +128,8 @@ def test_a_batch_answers_what_one_by_one_answers(robo: RoboBackend) -> None:
         PlanRequest(instruction="Heat an egg and put it on the counter.", prefix="The microwave is broken, use the stove."),
         PlanRequest(instruction="Throw the newspaper and the watch in the trash, then turn on the floor lamp."),
         PlanRequest(instruction="slice a tomato, put the knife in the sink and the slice in the fridge"),
+        PlanRequest(instruction="Put a watch in a drawer, then wash a tomato slice. After that, put a hot potato "
+                                "on the table."),
     ]
     batch = asyncio.run(robo.plan_batch(requests))
     for request, got in zip(requests, batch, strict=True):

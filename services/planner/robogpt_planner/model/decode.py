@@ -202,6 +202,17 @@ def decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | N
     return out
 
 
+def joined(readings: Sequence[Decoded]) -> Decoded:
+    """The readings of consecutive clauses as one program; NoValidPlan when, done one after the
+    other, their plans break a rule."""
+    goals = [g for r in readings for g in r.goals]
+    steps = expand_all(goals)
+    violation = validate(steps)
+    if violation is not None:
+        raise NoValidPlan(f"the plan breaks a rule at {violation}")
+    return Decoded(goals, steps, sum(r.log_prob for r in readings))
+
+
 @torch.inference_mode()
 def decode_batch(net: PlannerNet, states: Sequence[np.ndarray], priors: Sequence[dict[str, np.ndarray] | None],
                  alphas: Sequence[float], one_goal: Sequence[bool] | None = None) -> list[Decoded | NoValidPlan]:

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-from robogpt_planner.model.decode import Decoded, NoValidPlan, alfred_like, decode_batch
+from robogpt_planner.model.clauses import clauses
+from robogpt_planner.model.decode import Decoded, NoValidPlan, alfred_like, decode_batch, joined
 from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.fusion import TemplateReading, mix, template_prior
 from robogpt_planner.model.reader import READER_SLOTS
@@ -104,6 +105,10 @@ class RoboModel:
         of several sentences."""
         start = time.perf_counter()
         goal, steps, fused = self._inputs(goal, steps, fuse)
+        if fuse and not steps:
+            (by_clause,) = self._read_by_clause([goal])
+            if by_clause is not None:
+                return by_clause
         if fused:
             states, prior, alpha = self.read(goal, steps)
         else:
@@ -135,15 +140,38 @@ class RoboModel:
                 decoded[j] = d
         return decoded
 
+    def _read_by_clause(self, goals: Sequence[str]) -> list[Prediction | None]:
+        """Per goal text that says its tasks in sequence (`clauses`), its goals read one clause at
+        a time and joined; None where it names no sequence or a clause has no valid reading."""
+        split = [clauses(g) for g in goals]
+        flat = [(c, None, True) for parts in split if len(parts) > 1 for c in parts]
+        read = iter(self.predict_batch(flat, by_clause=False) if flat else ())
+        out: list[Prediction | None] = []
+        for parts in split:
+            got = [next(read) for _ in parts] if len(parts) > 1 else []
+            try:
+                d = joined(got) if got and not any(isinstance(g, NoValidPlan) for g in got) else None
+            except NoValidPlan:
+                d = None
+            out.append(d and Prediction(d.goals, d.steps, d.log_prob, sum(g.seconds for g in got)))
+        return out
+
     def predict_batch(self, items: Sequence[tuple[str, Sequence[str] | None, bool]],
-                      chunk: int = 32) -> list[Prediction | NoValidPlan]:
+                      chunk: int = 32, *, by_clause: bool = True) -> list[Prediction | NoValidPlan]:
         """`predict` for many (goal, steps, fuse) inputs: MiniLM reads them in padded chunks of
         similar length (one forward pass each) instead of one by one; the same plans."""
         prepared = [self._inputs(*item) for item in items]
         out: list[Prediction | NoValidPlan | None] = [None] * len(prepared)
-        batched = [i for i, (_, steps, fused) in enumerate(prepared) if not (fused and self._reader(steps))]
+        if by_clause:
+            todo = [i for i, (item, (_, steps, _)) in enumerate(zip(items, prepared, strict=True))
+                    if item[2] and not steps]
+            for i, d in zip(todo, self._read_by_clause([prepared[i][0] for i in todo]), strict=True):
+                out[i] = d
+        batched = [i for i, (_, steps, fused) in enumerate(prepared)
+                   if out[i] is None and not (fused and self._reader(steps))]
         for i in sorted(set(range(len(prepared))) - set(batched)):  # a shipped reader reads one at a time
-            out[i] = self._decode_one(*prepared[i][:2], fuse=True)
+            if out[i] is None:
+                out[i] = self._decode_one(*prepared[i][:2], fuse=True)
         batched.sort(key=lambda i: len(prepared[i][0]) + sum(len(s) for s in prepared[i][1] or ()))
         for k in range(0, len(batched), chunk):
             idx = batched[k:k + chunk]
