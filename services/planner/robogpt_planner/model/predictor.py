@@ -102,7 +102,8 @@ class RoboModel:
     def predict(self, goal: str, steps: Sequence[str] | None = None, *, fuse: bool = True) -> Prediction:
         """The plan of one instruction; `fuse=False` (an environment prefix that may change the
         plan, which ALFRED's readers never saw) decodes with the decoder alone, and so does a goal
-        of several sentences."""
+        of several sentences. A goal that says its tasks in sequence ("..., then ...") is read one
+        clause at a time (`clauses`), unless there are steps or a prefix."""
         start = time.perf_counter()
         goal, steps, fused = self._inputs(goal, steps, fuse)
         if fuse and not steps:
@@ -148,12 +149,14 @@ class RoboModel:
         read = iter(self.predict_batch(flat, by_clause=False) if flat else ())
         out: list[Prediction | None] = []
         for parts in split:
-            got = [next(read) for _ in parts] if len(parts) > 1 else []
+            got = [next(read) for _ in parts] if len(parts) > 1 else [NoValidPlan("no sequence")]
             try:
-                d = joined(got) if got and not any(isinstance(g, NoValidPlan) for g in got) else None
+                if any(isinstance(g, NoValidPlan) for g in got):
+                    raise NoValidPlan("a clause has no valid reading")
+                d = joined(got)
+                out.append(Prediction(d.goals, d.steps, d.log_prob, sum(g.seconds for g in got)))
             except NoValidPlan:
-                d = None
-            out.append(d and Prediction(d.goals, d.steps, d.log_prob, sum(g.seconds for g in got)))
+                out.append(None)
         return out
 
     def predict_batch(self, items: Sequence[tuple[str, Sequence[str] | None, bool]],
@@ -167,11 +170,11 @@ class RoboModel:
                     if item[2] and not steps]
             for i, d in zip(todo, self._read_by_clause([prepared[i][0] for i in todo]), strict=True):
                 out[i] = d
-        batched = [i for i, (_, steps, fused) in enumerate(prepared)
-                   if out[i] is None and not (fused and self._reader(steps))]
-        for i in sorted(set(range(len(prepared))) - set(batched)):  # a shipped reader reads one at a time
-            if out[i] is None:
+        pending = [i for i, d in enumerate(out) if d is None]
+        for i in pending:
+            if prepared[i][2] and self._reader(prepared[i][1]):  # a shipped reader reads one at a time
                 out[i] = self._decode_one(*prepared[i][:2], fuse=True)
+        batched = [i for i in pending if out[i] is None]
         batched.sort(key=lambda i: len(prepared[i][0]) + sum(len(s) for s in prepared[i][1] or ()))
         for k in range(0, len(batched), chunk):
             idx = batched[k:k + chunk]
