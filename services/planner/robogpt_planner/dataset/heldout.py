@@ -10,7 +10,6 @@ are what `data/planner/heldout_multigoal.jsonl.zst` holds:
 
 from __future__ import annotations
 
-import io
 import json
 import sys
 from pathlib import Path
@@ -39,10 +38,8 @@ def main(dataset: str = "data/planning/build/planning.jsonl",
     import zstandard
 
     rows = records(Path(dataset))
-    text = io.StringIO()
-    for r in rows:
-        text.write(json.dumps(r) + "\n")
-    Path(out).write_bytes(zstandard.ZstdCompressor(level=19).compress(text.getvalue().encode()))
+    text = "".join(json.dumps(r) + "\n" for r in rows)
+    Path(out).write_bytes(zstandard.ZstdCompressor(level=19).compress(text.encode()))
     print(f"{len(rows)} held-out compound / long examples -> {out}")
 
 

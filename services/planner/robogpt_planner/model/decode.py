@@ -202,9 +202,12 @@ def decode(net: PlannerNet, states: np.ndarray, prior: dict[str, np.ndarray] | N
     return out
 
 
-def joined(readings: Sequence[Decoded]) -> Decoded:
-    """The readings of consecutive clauses as one program; NoValidPlan when, done one after the
-    other, their plans break a rule."""
+def joined(readings: Sequence[Decoded | NoValidPlan]) -> Decoded:
+    """The readings of consecutive clauses as one program; NoValidPlan when a clause has no valid
+    reading or, done one after the other, their plans break a rule."""
+    for r in readings:
+        if isinstance(r, NoValidPlan):
+            raise r
     goals = [g for r in readings for g in r.goals]
     steps = expand_all(goals)
     violation = validate(steps)

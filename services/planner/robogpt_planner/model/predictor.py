@@ -149,14 +149,16 @@ class RoboModel:
         read = iter(self.predict_batch(flat, by_clause=False) if flat else ())
         out: list[Prediction | None] = []
         for parts in split:
-            got = [next(read) for _ in parts] if len(parts) > 1 else [NoValidPlan("no sequence")]
+            if len(parts) < 2:
+                out.append(None)
+                continue
+            got = [next(read) for _ in parts]
             try:
-                if any(isinstance(g, NoValidPlan) for g in got):
-                    raise NoValidPlan("a clause has no valid reading")
                 d = joined(got)
-                out.append(Prediction(d.goals, d.steps, d.log_prob, sum(g.seconds for g in got)))
             except NoValidPlan:
                 out.append(None)
+                continue
+            out.append(Prediction(d.goals, d.steps, d.log_prob, sum(g.seconds for g in got)))
         return out
 
     def predict_batch(self, items: Sequence[tuple[str, Sequence[str] | None, bool]],
