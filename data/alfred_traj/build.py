@@ -9,9 +9,12 @@ Writes
 - data/alfred_traj/valid_seen.jsonl.zst   all 251 valid_seen trajectories, trimmed
 - data/alfred_traj/train_sample500.jsonl.zst   500 train trajectories, `random.Random(20260213).sample` of the
   sorted train paths, trimmed
-- services/simulator/robogpt_simulator/data/scene_catalog.json   mined from the 6,074 train trajectories that
-  are NOT shipped (valid_seen and the 500-sample stay held out, so the replay figures are not fitted to them):
-  per floor plan, the fixed objects that the layouts' openable.json does not list but the expert actions name
+- data/alfred_traj/unseen_dev.jsonl.zst, unseen_test.jsonl.zst   every train trajectory of the held-out floor
+  plans (robogpt_simulator.scene.HELD_OUT_FLOOR_PLANS: 5 / 210 / 305 / 420 and 30 / 220 / 310 / 430), trimmed,
+  with ids `unseen_dev/<task_folder>/<trial>`
+- services/simulator/robogpt_simulator/data/scene_catalog.json   mined from the train trajectories that are
+  NOT shipped and NOT on a held-out floor plan (valid_seen, the 500-sample and the unseen splits stay held
+  out, so the replay figures are not fitted to them): per floor plan, the fixed objects that the layouts' openable.json does not list but the expert actions name
   (Faucet, DeskLamp, FloorLamp, extra GarbageCan/CoffeeMachine/Drawer ...), the grid cells the expert stands
   on that layout.npy misses (it was computed with the default object placement), and the number of pieces
   each sliceable type breaks into (max slice index seen + 1).
@@ -26,6 +29,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import zstandard
+from robogpt_simulator.scene import HELD_OUT_FLOOR_PLANS, named_statics, walked_cells
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "data" / "alfred_traj"
@@ -33,6 +37,7 @@ CATALOG = ROOT / "services" / "simulator" / "robogpt_simulator" / "data" / "scen
 LAYOUTS = ROOT / "services" / "simulator" / "robogpt_simulator" / "data" / "layouts"
 SEED = 20260213
 SAMPLE = 500
+HELD_OUT = {plan for plans in HELD_OUT_FLOOR_PLANS.values() for plan in plans}
 
 
 def trim(traj: dict, traj_id: str) -> dict:
@@ -62,64 +67,33 @@ def write_jsonl_zst(path: Path, rows: list[dict]) -> None:
     print(f"{path}: {len(rows)} rows, {path.stat().st_size / 1e6:.2f} MB")
 
 
-def _pose_ids(traj: dict) -> dict[str, list[tuple[float, float, float]]]:
-    by_type: dict[str, list[tuple[float, float, float]]] = defaultdict(list)
-    for p in traj["scene"]["object_poses"]:
-        q = p["position"]
-        by_type[p["objectName"].split("_")[0]].append((q["x"], q["y"], q["z"]))
-    return by_type
-
-
-def _is_pose_object(object_id: str, poses: dict) -> bool:
-    parts = object_id.split("|")
-    xyz = tuple(float(v) for v in parts[1:4])
-    return any(all(abs(a - b) < 0.006 for a, b in zip(q, xyz)) for q in poses.get(parts[0], ()))
-
-
-def _visited(traj: dict) -> set[tuple[int, int]]:
-    """Grid cells the expert stands on (MoveAhead is 0.25 m along the facing direction)."""
-    init = traj["scene"]["init_action"]
-    x, z, rot = round(init["x"] / 0.25), round(init["z"] / 0.25), round(init["rotation"]) % 360
-    cells = {(x, z)}
-    step = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}
-    for act in traj["plan"]["low_actions"]:
-        name = act["api_action"]["action"]
-        if name == "MoveAhead":
-            x, z = x + step[rot][0], z + step[rot][1]
-            cells.add((x, z))
-        elif name in ("RotateLeft", "RotateRight"):
-            rot = (rot + (90 if name == "RotateRight" else -90)) % 360
-    return cells
-
-
 def build_catalog(paths: list[Path]) -> dict:
+    """What the expert actions of `paths` name beyond the layouts, per floor plan; the same rules
+    (scene.named_statics, scene.walked_cells) as a task's own file completes its world with."""
     statics: dict[str, dict[str, str]] = defaultdict(dict)
     cells: dict[str, set[tuple[int, int]]] = defaultdict(set)
     slices: dict[str, int] = {}
     for path in paths:
         traj = json.loads(path.read_text())
         plan = traj["scene"]["floor_plan"]
+        assert plan not in HELD_OUT, plan
+        low = traj["plan"]["low_actions"]
+        init = traj["scene"]["init_action"]
         openable = json.loads((LAYOUTS / f"{plan}-openable.json").read_text())
-        poses = _pose_ids(traj)
-        cells[plan] |= _visited(traj)
-        for act in traj["plan"]["low_actions"]:
-            api = act["api_action"]
+        movables = [(p["objectName"].split("_")[0], (p["position"]["x"], p["position"]["y"], p["position"]["z"]))
+                    for p in traj["scene"]["object_poses"]]
+        cells[plan] |= walked_cells(init["x"], init["z"], init["rotation"], low)
+        statics[plan] |= named_statics(low, set(openable), movables)
+        for act in low:
             for key in ("objectId", "receptacleObjectId"):
-                oid = api.get(key)
-                if not oid:
-                    continue
-                parts = oid.split("|")
-                if len(parts) == 5:  # Type|x|y|z|TypeSliced_i  (or Sink|..|SinkBasin)
-                    piece = parts[4]
-                    if "_" in piece:
-                        kind, idx = piece.rsplit("_", 1)
-                        slices[kind] = max(slices.get(kind, 0), int(idx) + 1)
-                        continue
-                if oid in openable or _is_pose_object(oid, poses):
-                    continue
-                statics[plan][oid] = parts[4] if len(parts) == 5 else parts[0]
+                piece = (act["api_action"].get(key) or "").split("|")[-1]
+                if "Sliced_" in piece:  # Type|x|y|z|TypeSliced_i
+                    kind, idx = piece.rsplit("_", 1)
+                    slices[kind] = max(slices.get(kind, 0), int(idx) + 1)
     return {
         "source": "mined from the objectIds of ALFRED's expert low_actions (askforalfred/alfred json_2.1.0, MIT)",
+        "floor_plans": sorted(cells, key=lambda n: int(n[9:])),
+        "trajectories": len(paths),
         "slice_counts": dict(sorted(slices.items())),
         "statics": {k: dict(sorted(v.items())) for k, v in sorted(statics.items())},
         "extra_cells": {k: sorted(v - _layout_cells(k)) for k, v in sorted(cells.items())},
@@ -140,13 +114,21 @@ def main(src: str) -> None:
     assert len(valid) == 251 and len(train) == 6574, (len(valid), len(train))
     sample = sorted(random.Random(SEED).sample(train, SAMPLE))
 
-    def rows(paths: list[Path]) -> list[dict]:
-        return [trim(json.loads(p.read_text()), str(p.parent.relative_to(base))) for p in paths]
+    def rows(paths: list[Path], split: str | None = None) -> list[dict]:
+        def name(p: Path) -> str:
+            rel = p.parent.relative_to(base)
+            return str(rel) if split is None else f"{split}/{rel.relative_to(rel.parts[0])}"
+        return [trim(json.loads(p.read_text()), name(p)) for p in paths]
+
+    def floor_plan(path: Path) -> str:
+        return "FloorPlan" + path.parent.parent.name.rsplit("-", 1)[1]
 
     write_jsonl_zst(OUT / "valid_seen.jsonl.zst", rows(valid))
     write_jsonl_zst(OUT / "train_sample500.jsonl.zst", rows(sample))
+    for split, plans in HELD_OUT_FLOOR_PLANS.items():
+        write_jsonl_zst(OUT / f"{split}.jsonl.zst", rows([p for p in train if floor_plan(p) in plans], split))
     shipped = set(sample)
-    catalog = build_catalog([p for p in train if p not in shipped])
+    catalog = build_catalog([p for p in train if p not in shipped and floor_plan(p) not in HELD_OUT])
     CATALOG.write_text(json.dumps(catalog, indent=1))
     print(f"{CATALOG}: {sum(len(v) for v in catalog['statics'].values())} statics, "
           f"{sum(len(v) for v in catalog['extra_cells'].values())} extra cells, slices {catalog['slice_counts']}")

@@ -20,7 +20,10 @@ import zstandard
 from robogpt_shared.contracts.simulator import UnknownTrajectory
 
 DEFAULT_DIR = Path(__file__).resolve().parents[3] / "data" / "alfred_traj"
-SPLITS = {"valid_seen": "valid_seen.jsonl.zst", "train_sample500": "train_sample500.jsonl.zst"}
+# unseen_dev / unseen_test: every train trajectory of the floor plans that nothing mined from trajectories saw
+# (scene.HELD_OUT_FLOOR_PLANS), our stand-in for ALFRED's valid_unseen
+SPLITS = {"valid_seen": "valid_seen.jsonl.zst", "unseen_dev": "unseen_dev.jsonl.zst",
+          "unseen_test": "unseen_test.jsonl.zst", "train_sample500": "train_sample500.jsonl.zst"}
 
 
 def _read_jsonl_zst(path: Path) -> list[dict[str, Any]]:

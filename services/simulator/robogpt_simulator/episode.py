@@ -14,7 +14,8 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from robogpt_shared.contracts.simulator import CorruptTrajectory, GoalSpec
 
-from robogpt_simulator.scene import FloorPlan, load_floor_plan
+from robogpt_simulator.scene import FloorPlan, load_floor_plan, named_statics, walked_cells
+from robogpt_simulator.geometry3d import parse_object_id
 from robogpt_simulator.world import CONTAINERS, DIRTYABLE, OPEN_AT_START, Agent, SimObject, World, new_object
 
 AGENT_EYE_OFFSET = 0.675  # AI2-THOR: the camera sits this far above the agent's centre (y ~ 0.901)
@@ -111,8 +112,12 @@ def parse_traj(raw: Any) -> _Traj:
 def episode_from_traj(raw: Any, *, source: str | None = None) -> Episode:
     traj = parse_traj(raw)
     plan = load_floor_plan(traj.scene.floor_plan)
-    world = build_world(plan, [(p.objectName.split("_")[0], (p.position.x, p.position.y, p.position.z))
-                               for p in traj.scene.object_poses], traj.scene.init_action)
+    movables = [(p.objectName.split("_")[0], (p.position.x, p.position.y, p.position.z)) for p in traj.scene.object_poses]
+    low = traj.plan.get("low_actions", [])
+    init = traj.scene.init_action
+    world = build_world(plan, movables, init,
+                        statics=named_statics(low, {f.object_id for f in plan.fixed}, movables),
+                        cells=walked_cells(init.x, init.z, init.rotation, low))
     for t in traj.scene.object_toggles:
         for o in world.live():
             if o.object_type == t.objectType and o.toggleable:
@@ -127,23 +132,30 @@ def episode_from_traj(raw: Any, *, source: str | None = None) -> Episode:
                     toggle_type=p.toggle_target or None, sliced=p.object_sliced)
     anns = traj.turk_annotations.get("anns") or []
     text = anns[0].get("task_desc") if anns and isinstance(anns[0], dict) else None
-    return Episode(plan.name, world, goal, text, list(traj.plan.get("low_actions", [])), source)
+    return Episode(plan.name, world, goal, text, list(low), source)
 
 
 def build_world(plan: FloorPlan, movables: list[tuple[str, tuple[float, float, float]]], init: _Init | None,
-                *, removed_types: frozenset[str] = frozenset()) -> World:
+                *, removed_types: frozenset[str] = frozenset(), statics: dict[str, str] | None = None,
+                cells: frozenset[tuple[int, int]] = frozenset()) -> World:
+    """`statics`: fixed objects (id -> type) the task names beyond the floor plan's; `cells`: reachable
+    cells it adds (the agent's start cell always is one)."""
     objects: dict[str, SimObject] = {}
     if init is None:
         x, z = plan_start(plan)
         agent = Agent(x, z, 0, 30, 0.9010459 + AGENT_EYE_OFFSET)
     else:
         agent = Agent(init.x, init.z, round(init.rotation) % 360, round(init.horizon), init.y + AGENT_EYE_OFFSET)
-    world = World(plan, objects, agent, extra_cells=frozenset({(round(agent.x / 0.25), round(agent.z / 0.25))}))
+    start = (round(agent.x / 0.25), round(agent.z / 0.25))
+    world = World(plan, objects, agent, extra_cells=cells | {start})
     for f in plan.fixed:
         if f.object_type in removed_types:
             continue
         world.add(new_object(f.object_type, f.position, fixed=True, object_id=f.object_id,
                              facing=f.interaction_pose[2] if f.interaction_pose else None))
+    for oid, obj_type in (statics or {}).items():
+        if obj_type not in removed_types and world.resolve(oid) is None:
+            world.add(new_object(obj_type, parse_object_id(oid)[1], fixed=True, object_id=oid))
     for obj_type, pos in movables:
         if obj_type in removed_types:
             continue

@@ -1,12 +1,19 @@
-"""ALFRED's 120 floor plans, built from the layouts shipped as package data.
+"""ALFRED's 120 floor plans, built from the layouts shipped as package data, and what a task adds.
 
-A floor plan holds what does not change between tasks: the reachable 0.25 m grid (layout.npy, completed by the cells ALFRED's
-expert stands on in other trajectories of the same floor plan: layout.npy was computed with the
-default object placement, `scene_catalog.json`),
-the object types present (objects.json), and the fixed objects with their ids, positions and the
-agent pose ALFRED's expert interacts with them from (openable.json), completed by the fixed objects
-ALFRED's expert actions name that openable.json lacks (faucets, lamps, some bins, burners, ...;
-`scene_catalog.json`, mined from the ALFRED trajectories by data/alfred_traj/build.py).
+A floor plan holds what does not change between tasks, from ALFRED's layouts for all 120 floor
+plans: the reachable 0.25 m grid (layout.npy, computed with the default object placement), the
+object types present (objects.json), and the fixed objects with their ids, positions and the agent
+pose ALFRED's expert interacts with them from (openable.json).
+
+A task's own traj_data.json completes its world (`walked_cells`, `named_statics`, used by
+episode.py): the cells its expert stands on (AI2-THOR accepted them under this task's object
+placement) and the fixed objects its expert actions name that openable.json lacks (faucets, lamps,
+some bins, burners, ...). So any floor plan works from its layouts and the task alone.
+
+`scene_catalog.json` (data/alfred_traj/build.py) may add what other trajectories of a floor plan
+named: their fixed objects and walked cells. It is mined from train trajectories that no shipped
+split holds, and never from the held-out floor plans (`HELD_OUT_FLOOR_PLANS`), which therefore get
+the layouts and their own task file only, as ALFRED's unseen floor plans do.
 Movable objects come from each task's `object_poses`, not from here.
 """
 
@@ -24,6 +31,11 @@ from robogpt_shared.contracts.simulator import UnknownScene
 from robogpt_simulator.geometry3d import Vec3, parse_object_id
 
 GRID = 0.25
+# Train floor plans left out of everything mined from trajectories (the catalog, the agent's priors);
+# their trajectories ship as the unseen_dev / unseen_test splits (data/alfred_traj/README.md)
+HELD_OUT_FLOOR_PLANS = {"unseen_dev": ("FloorPlan5", "FloorPlan210", "FloorPlan305", "FloorPlan420"),
+                        "unseen_test": ("FloorPlan30", "FloorPlan220", "FloorPlan310", "FloorPlan430")}
+_STEP = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}  # MoveAhead's cell offset per facing
 _NAME = re.compile(r"^FloorPlan(\d{1,3})$")
 
 
@@ -96,6 +108,38 @@ def load_floor_plan(scene: str | int) -> FloorPlan:
         if parsed is not None and oid not in fixed:
             fixed[oid] = FixedObject(oid, obj_type, parsed[1], None)
     return FloorPlan(name, reachable, types, tuple(fixed.values()))
+
+
+def walked_cells(x: float, z: float, rotation: float, low_actions: list[dict]) -> frozenset[tuple[int, int]]:
+    """The grid cells ALFRED's expert stands on, from its start pose: MoveAhead is one cell along the facing."""
+    i, j, rot = round(x / GRID), round(z / GRID), round(rotation) % 360
+    cells = {(i, j)}
+    for act in low_actions:
+        name = act["api_action"].get("action")
+        if name == "MoveAhead" and rot in _STEP:
+            i, j = i + _STEP[rot][0], j + _STEP[rot][1]
+            cells.add((i, j))
+        elif name in ("RotateLeft", "RotateRight"):
+            rot = (rot + (90 if name == "RotateRight" else -90)) % 360
+    return frozenset(cells)
+
+
+def named_statics(low_actions: list[dict], known: set[str],
+                  movables: list[tuple[str, Vec3]]) -> dict[str, str]:
+    """id -> type of the fixed objects the expert's actions name that are not in `known` (the floor
+    plan's openable.json ids) and are not one of the task's movable objects or a slice of one."""
+    out: dict[str, str] = {}
+    for act in low_actions:
+        api = act["api_action"]
+        for key in ("objectId", "receptacleObjectId"):
+            oid = api.get(key)
+            parsed = parse_object_id(oid) if isinstance(oid, str) else None
+            if parsed is None or oid in known or "_" in oid.split("|")[-1]:  # Type|x|y|z|TypeSliced_i
+                continue
+            if any(t == oid.split("|")[0] and all(abs(a - b) < 0.006 for a, b in zip(p, parsed[1])) for t, p in movables):
+                continue
+            out[oid] = parsed[0]
+    return out
 
 
 def slice_count(sliced_type: str) -> int:
