@@ -22,10 +22,11 @@ def _group() -> None:
 def episodes(
     paths: Annotated[list[str] | None, typer.Argument(help="traj_data.json files, folders, .tar.zst, .jsonl.zst "
                                                             "or .jsonl episode sets")] = None,
-    split: Annotated[str | None, typer.Option(help="a shipped split, e.g. valid_seen")] = None,
+    split: Annotated[str | None, typer.Option(help="a shipped split: valid_seen, unseen_dev, unseen_test "
+                                                   "(train floor plans nothing was mined from), train_sample500")] = None,
     workers: Annotated[int, typer.Option(min=1, max=16, help="worker processes")] = 1,
     ablation: Annotated[str, typer.Option(help="comma-separated: full,no-roboplanner,no-replan,gt-perception,"
-                                               "learned-perception")] = "full",
+                                               "learned-perception,reference-plans (the agent alone)")] = "full",
     limit: Annotated[int | None, typer.Option(min=1, help="first K items only")] = None,
     every: Annotated[int, typer.Option(min=1, help="every N-th item only (an even sample of a sorted split)")] = 1,
     out: Annotated[Path, typer.Option(help="results folder (results.jsonl, table.md, table.json, table.png); "

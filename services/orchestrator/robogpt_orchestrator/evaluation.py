@@ -29,6 +29,8 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "no-replan": {"planner_backend": "robo", "replan": False, "perception_backend": "gt"},
     "gt-perception": {"planner_backend": "robo", "replan": True, "perception_backend": "gt"},
     "learned-perception": {"planner_backend": "robo", "replan": True, "perception_backend": "learned"},
+    # the agent alone: each ALFRED task's reference plan instead of a planner (runner.REFERENCE)
+    "reference-plans": {"planner_backend": "reference", "replan": True, "perception_backend": "gt"},
 }
 
 

@@ -1,6 +1,7 @@
 """`AgentRunner`: the worker's EpisodeRunner that runs the RoboGPT loop on the downstream services.
 
-Plan (the planner, with a fallback to its default backend when the one asked for is not ready),
+Plan (the planner, with a fallback to its default backend when the one asked for is not ready; the
+planner backend `reference` takes an ALFRED task's reference plan instead: the agent alone),
 reset the simulator, run the loop (robogpt_orchestrator.agent.episode), score with ALFRED's metrics.
 Progress goes to the episode store through the fenced RunContext: the plan, the current subgoal,
 steps and failed actions, every low-level step, every re-plan. An episode whose goal holds at the
@@ -34,7 +35,15 @@ class EpisodeResult:
     outcome: Outcome | None = None
 
 
-async def make_plan(downstream: Downstream, instruction: str, backend: str, steps: list[str] | None = None) -> list:
+REFERENCE = "reference"  # the planner backend that is the task's own reference plan
+
+
+async def make_plan(downstream: Downstream, instruction: str, backend: str, steps: list[str] | None = None,
+                    reference: list | None = None) -> list:
+    if backend == REFERENCE:
+        if not reference:
+            raise PlanRejected("this task has no reference plan (only ALFRED tasks do)", detail={"backend": backend})
+        return list(reference)
     try:
         response = await downstream.planner.plan(PlanRequest(instruction=instruction, steps=steps, backend=backend))
     except Unavailable:  # its default / fallback
@@ -50,7 +59,7 @@ async def run_task(downstream: Downstream, state: EpisodeState, data_dirs: list[
     opts = state.options
     task = resolve_task(state.task, data_dirs, seed=int(opts.get("seed", 0)))
     plan = await make_plan(downstream, state.instruction, opts.get("planner_backend", "robo"),
-                           state.step_instructions or None)
+                           state.step_instructions or None, task.reference)
     if on_plan is not None:
         await on_plan(plan)
     reset = await downstream.simulator.reset(task.reset)
