@@ -6,6 +6,10 @@ tilted at it; it counts as reached when the simulator reports an X visible. Unkn
 receptacles where X usually lies (priors learned from ALFRED train), opening closed containers,
 then explore frontiers (free lattice points next to unexplored map), spinning at each.
 
+A basin is a sink where a faucet runs into it: of several sighted basins, one with a faucet sighted
+beside it comes first (ALFRED's clean rule washes what the basin nearest the faucet holds, and some
+houses have a bathtub basin that is typed SinkBasin).
+
 Interactions act on the visible instance by id: the one Navigate reached when its type matches,
 else the nearest. `Put X` puts the held object into the receptacle Navigate reached, or the nearest
 visible receptacle that accepts it.
@@ -13,6 +17,7 @@ visible receptacle that accepts it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from robogpt_shared.contracts.plan import Action as PlanAction
@@ -28,6 +33,8 @@ REPLAN_EVERY = 6  # moves between refreshes of the map while walking
 WALK_HORIZON = 30  # the camera's tilt while walking: maps the floor and furniture ahead (ALFRED starts at 30)
 MAX_BUMPS = 4  # failed moves before a walk to one target gives up
 MAX_WALK = 120  # actions one walk to one target may take
+FED_BY = {"SinkBasin": "Faucet", "BathtubBasin": "Faucet"}  # a basin's water comes from its faucet
+FIXTURE_REACH = 1.0  # metres (floor distance) within which a faucet serves a basin
 SIMULATOR_ACTION = {
     PlanAction.OPEN: "OpenObject", PlanAction.CLOSE: "CloseObject", PlanAction.TOGGLE_ON: "ToggleObjectOn",
     PlanAction.TOGGLE_OFF: "ToggleObjectOff", PlanAction.SLICE: "SliceObject",
@@ -113,7 +120,7 @@ class Skills:
         for _ in range(3):
             cands = [s for s in b.known(object_type, exclude) if id(s) not in tried]
             used = self.put_into.get(object_type)  # a second object goes where the first went (pick two)
-            cands.sort(key=lambda s: s.object_id != used)
+            cands.sort(key=lambda s: (s.object_id != used, not self._fed(s)))
             if not cands:
                 break
             s = cands[0]
@@ -124,6 +131,13 @@ class Skills:
             if not b.visible(object_type) and (s.object_id is None or pickupable(object_type)):
                 b.forget(s)  # a movable thing may have moved; furniture seen by id stays where it is
         return False
+
+    def _fed(self, s: Sighting) -> bool:
+        """Whether the fixture that feeds this kind of receptacle (a basin's faucet) is sighted beside it;
+        True for a kind that needs none."""
+        fixture = FED_BY.get(s.object_type)
+        return fixture is None or any(math.hypot(f.xyz[0] - s.xyz[0], f.xyz[2] - s.xyz[2]) <= FIXTURE_REACH
+                                      for f in self.body.known(fixture))
 
     def _focus(self, object_type: str, s: Sighting) -> None:
         vis = [o for o in self.body.visible(object_type) if o.object_id not in self.placed] or self.body.visible(object_type)
