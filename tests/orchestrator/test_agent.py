@@ -143,3 +143,31 @@ async def test_step_instructions_reach_the_planner():
 
     await make_plan(Bundle(), "Put a mug in the sink.", "robo", ["Walk to the mug.", "Pick it up."])
     assert seen[0].steps == ["Walk to the mug.", "Pick it up."] and seen[0].backend == "robo"
+
+
+async def test_an_unseen_floor_plan_lamp_episode_succeeds_with_the_reference_plan(env, redis_url):
+    """A held-out floor plan (no catalog entry): the lamp exists because the task's own file names it,
+    and planner_backend 'reference' runs the agent on the task's reference plan. (Its own factory: the
+    module's holds a Redis client of the first test's event loop.)"""
+    from robogpt_simulator.dataset import load_split
+    from robogpt_simulator.scene import catalog
+
+    store, service = env
+    tid, row = next((k, r) for k, r in sorted(load_split("unseen_test").items())
+                    if r["task_type"] == "look_at_obj_in_light")
+    assert row["scene"]["floor_plan"] not in catalog()["floor_plans"]
+    state, _ = await service.create(CreateEpisodeRequest(instruction="look at it in the light", task=AlfredTask(trajectory=tid),
+                                                         options=EpisodeOptions(planner_backend="reference")), None)
+    factory = InProcessFactory(redis_url, key_prefix=f"t{uuid.uuid4().hex[:6]}:")
+    await Worker(store, AgentRunner(factory.bundle), WorkerConfig(consumer="t", block_ms=50)).run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.SUCCEEDED, final.failure
+    assert final.metrics.hlp_correct is True and any(s.action == "ToggleOn" for s in final.plan)
+
+
+async def test_a_reference_plan_for_a_task_without_one_is_refused():
+    from robogpt_orchestrator.runner import make_plan
+    from robogpt_shared.contracts.orchestrator import PlanRejected
+
+    with pytest.raises(PlanRejected):
+        await make_plan(None, "gather three apples", "reference", None, None)

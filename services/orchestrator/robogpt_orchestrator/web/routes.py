@@ -59,16 +59,17 @@ def _static(name: str) -> bytes:
 
 
 def shipped_tasks(data_dirs: list[Path], limit: int = 200) -> list[dict[str, str]]:
-    """The task picker: the shipped valid_seen trajectories, then traj_data.json files in the data folders."""
+    """The task picker: the shipped valid_seen, unseen_dev and unseen_test trajectories, then traj_data.json
+    files in the data folders."""
     from robogpt_simulator.dataset import load_split
 
     from robogpt_orchestrator.evaluation import step_instructions
     from robogpt_orchestrator.tasks import _annotation
 
-    tasks = [{"group": "ALFRED valid_seen (shipped)", "value": f"trajectory:{tid}",
+    tasks = [{"group": f"ALFRED {split} (shipped)", "value": f"trajectory:{tid}",
               "label": tid.split("/", 1)[1], "instruction": _annotation(row, 0) or "",
               "steps": "\n".join(step_instructions(row) or [])}
-             for tid, row in sorted(load_split("valid_seen").items())]
+             for split in ("valid_seen", "unseen_dev", "unseen_test") for tid, row in sorted(load_split(split).items())]
     files = []
     for root in data_dirs:
         root = Path(root)
