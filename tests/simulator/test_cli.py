@@ -62,3 +62,12 @@ def test_topdown_command(tmp_path):
     r = CliRunner().invoke(root, ["sim", "topdown", traj_id, "--out", str(out), "--replay"])
     assert r.exit_code == 0, r.output
     assert out.read_bytes().startswith(b"\x89PNG") and "goal 1.00" in r.output
+
+
+def test_replay_a_shipped_split_by_name_and_refuse_an_unknown_one():
+    r = CliRunner().invoke(root, ["sim", "replay", "--split", "unseen_test", "--json"])
+    assert r.exit_code == 0, r.output
+    summary = json.loads(r.stdout)["summary"]
+    assert summary["total"] == len(load_split("unseen_test")) and summary["success_rate"] >= 0.95
+    r = CliRunner().invoke(root, ["sim", "replay", "--split", "unseen"])
+    assert r.exit_code == 2 and "unknown: unseen" in r.output

@@ -18,7 +18,9 @@ def _group() -> None:
 @app.command("replay")
 def replay(
     paths: list[Path] = typer.Argument(  # noqa: B008
-        ..., help="traj_data.json files, folders of them, .tar.zst archives of them, or data/alfred_traj/*.jsonl.zst"),
+        None, help="traj_data.json files, folders of them, .tar.zst archives of them, or data/alfred_traj/*.jsonl.zst"),
+    split: list[str] = typer.Option(  # noqa: B008
+        [], "--split", help="a shipped split (valid_seen, unseen_dev, unseen_test, train_sample500); repeatable"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object (per-file results + summary)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only failures and the summary"),
 ) -> None:
@@ -26,11 +28,17 @@ def replay(
     the failures by cause, per input and in total: {"total", "success", "by_failure_cause"}."""
     from rich.console import Console
     from robogpt_simulator.backends.builtin import BuiltinSimulator
-    from robogpt_simulator.dataset import iter_traj_files
+    from robogpt_simulator.dataset import DEFAULT_DIR, SPLITS, iter_traj_files
     from robogpt_simulator.replay import as_dict, summarise
     from robogpt_simulator.replay import replay as run_replay
 
     console = Console(stderr=as_json)
+    unknown = [s for s in split if s not in SPLITS]
+    if unknown or not (paths or split):
+        console.print(f"[red]give PATH... or --split {'/'.join(SPLITS)}[/red]" +
+                      (f" (unknown: {', '.join(unknown)})" if unknown else ""))
+        raise typer.Exit(2)
+    paths = [*(paths or []), *(DEFAULT_DIR / SPLITS[s] for s in split)]
     sim = BuiltinSimulator(render=False)
     results, per_input = [], {}
     for path in paths:
