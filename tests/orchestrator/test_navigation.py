@@ -119,3 +119,31 @@ def test_with_steps_items_carry_the_annotations_step_by_step_instructions():
     stepped = next(load_items([], "valid_seen", with_steps=True))
     assert plain.steps is None and plain.key == stepped.key and plain.instruction == stepped.instruction
     assert stepped.steps and all(isinstance(s, str) and s.strip() for s in stepped.steps)
+
+
+def test_boxed_in_on_the_map_the_agent_feels_its_way_out_side_by_side():
+    """Furniture boxes are nominal: a start the map closes in gets a MoveAhead tried per side, the
+    facing side first, never a side already bumped into; in open floor there is nothing to feel."""
+    size, res = 80, 0.05
+    grid = np.zeros((3, size, size), np.uint8)
+    grid[1] = 1
+    # a pen of obstacle cells 0.1 m around the lattice point (-1.0, -1.0): all four neighbours blocked
+    r0, c0 = int(-1.0 / res + size / 2), int(-1.0 / res + size / 2)
+    grid[0, r0 - 3:r0 + 3, c0 - 3] = grid[0, r0 - 3:r0 + 3, c0 + 2] = 1
+    grid[0, r0 - 3, c0 - 3:c0 + 3] = grid[0, r0 + 2, c0 - 3:c0 + 3] = 1
+    grid[0, 0, 0] = grid[0, -1, -1] = 1  # the room's far corners
+    view = MapView({"obstacle": 0, "explored": 1, "Mug": 2}, grid, res, size, (0.0, 0.0))
+    nav = Navigator(wall_margin=0.0)
+    here = Pose(x=-1.0, z=-1.0, rotation=90, horizon=30)
+    nav.update(view, here)
+    assert nav.plan(here, lambda i, j, h: (i, j) == (2, 2)) is None
+    assert nav.feel_out(here) == ["MoveAhead"]  # facing +x: try that side first
+    nav.bumped.add((-3, -4))
+    assert nav.feel_out(here) == ["RotateRight", "MoveAhead"]
+    nav.bumped |= {(-4, -5), (-4, -3)}
+    assert nav.feel_out(here) == ["RotateRight", "RotateRight", "MoveAhead"]
+    nav.bumped.add((-5, -4))
+    assert nav.feel_out(here) is None  # every side tried
+    open_floor = Navigator(wall_margin=0.0)
+    open_floor.update(view_with_wall(), Pose(x=-1.0, z=-1.0, rotation=0, horizon=30))
+    assert open_floor.feel_out(Pose(x=-1.0, z=-1.0, rotation=0, horizon=30)) is None

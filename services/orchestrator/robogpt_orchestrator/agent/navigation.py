@@ -153,6 +153,31 @@ class Navigator:
                     heapq.heappush(heap, (cost, n))
         return None
 
+    def feel_out(self, pose: Pose, pocket: int = 4) -> list[str] | None:
+        """When the map boxes the agent in (at most `pocket` free lattice points can be walked to from
+        here), the turns and the MoveAhead that try the nearest side not bumped into, stood on or in the
+        pocket: the map's clearances around nominal furniture boxes are guesses and the simulator's
+        MoveAhead is the truth; a failed try is remembered as a bump. None when not boxed in, or when
+        every side has been tried."""
+        here = lattice_of(pose)
+        pocket_points, todo = {here}, [here]
+        while todo:
+            i, j = todo.pop()
+            for di, dj in HEADINGS:
+                q = (i + di, j + dj)
+                if q not in pocket_points and self.free(q):
+                    pocket_points.add(q)
+                    todo.append(q)
+                    if len(pocket_points) > pocket:
+                        return None
+        h = heading_of(pose.rotation)
+        for turn, actions in ((0, []), (1, ["RotateRight"]), (3, ["RotateLeft"]), (2, ["RotateRight", "RotateRight"])):
+            di, dj = HEADINGS[(h + turn) % 4]
+            q = (here[0] + di, here[1] + dj)
+            if q not in self.bumped and q not in self.traversed and q not in pocket_points:
+                return [*actions, "MoveAhead"]
+        return None
+
     def sees(self, targets: np.ndarray, *, reach: float | None = None, slack: float = 0.0):
         """A goal test: position within `reach` of some target (x, z) point, inside the heading's view
         (`slack` widens the view, for targets nothing strict can see)."""

@@ -68,8 +68,11 @@ class Skills:
             view = await b.map_view()
             points = b.target_points(view, sighting)
             path = self._path(view, points)
-            if path is None:
-                return False
+            feeling = path is None  # boxed in on the map: feel the way out, then plan again
+            if feeling:
+                path = b.nav.feel_out(b.observation.pose)
+                if path is None:
+                    return False
             if "MoveAhead" in path and b.observation.pose.horizon != WALK_HORIZON and not tilted:
                 tilted = True  # once per walk: see the way ahead, not the floor at the feet
                 await b.look_to(WALK_HORIZON)
@@ -83,7 +86,7 @@ class Skills:
                 if a == "MoveAhead" and n >= REPLAN_EVERY and n % REPLAN_EVERY == 0 and len(path) - n > 2:
                     arrived = False  # refresh the map and re-plan from here (not a failure)
                     break
-            if arrived:
+            if arrived and not feeling:
                 break
             if bumps >= MAX_BUMPS or b.steps - start >= MAX_WALK:
                 return False
@@ -176,8 +179,13 @@ class Skills:
             goal = b.nav.frontier_goal(view, b.observation.pose, self.looked) or \
                 b.nav.coverage_goal(self.looked)
             path = b.nav.plan(b.observation.pose, goal) if goal else None
-            if not path:
-                break
+            if not path:  # boxed in on the map: feel the way out, then look for frontiers again
+                path = b.nav.feel_out(b.observation.pose)
+                if path is None:
+                    break
+                for a in path:
+                    await b.act(a)
+                continue
             await b.look_to(WALK_HORIZON)
             for a in path:
                 if not await b.act(a):
