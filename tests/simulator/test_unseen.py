@@ -7,6 +7,7 @@ The full figures print with
 
 import copy
 import json
+import math
 import re
 
 import pytest
@@ -148,3 +149,23 @@ def test_valid_seen_replays_the_same_with_no_catalog_at_all(no_catalog):
     rows = load_split("valid_seen")
     summary = summarise([replay(t, n) for n, t in list(rows.items())[::3]])
     assert summary["success"] / summary["total"] >= 0.95, summary
+
+
+def test_a_task_file_naming_things_outside_any_house_gets_no_such_object_and_bad_poses_are_refused():
+    from robogpt_shared.contracts.simulator import CorruptTrajectory, ResetRequest
+    from robogpt_simulator.backends.builtin import BuiltinSimulator
+
+    traj = copy.deepcopy(next(iter(load_split("valid_seen").values())))
+    low = traj["plan"]["low_actions"]
+    for oid in ("DeskLamp|nan|inf|-01.00", "DeskLamp|1e308|+00.90|-01.00", "Zzz|+01.00|+00.90|-01.00"):
+        low.append({"api_action": {"action": "ToggleObjectOn", "objectId": oid}})
+    world = episode_from_traj(traj).world
+    assert all(math.isfinite(v) and abs(v) <= scene.MAX_COORD for o in world.live() for v in o.position)
+    sim = BuiltinSimulator(render=True)
+    sim.reset(options=ResetRequest(traj_data=traj, render=True))  # renders: every box is finite
+    for where, field in (("object_poses", "x"), ("init_action", "z")):
+        bad = copy.deepcopy(traj)
+        target = bad["scene"]["object_poses"][0]["position"] if where == "object_poses" else bad["scene"]["init_action"]
+        target[field] = float("nan") if where == "object_poses" else 1e300
+        with pytest.raises(CorruptTrajectory):
+            episode_from_traj(bad)

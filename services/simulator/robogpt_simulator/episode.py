@@ -9,13 +9,13 @@ parent receptacle is the smallest receptacle box that holds its position.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from robogpt_shared.contracts.simulator import CorruptTrajectory, GoalSpec
 
-from robogpt_simulator.scene import FloorPlan, load_floor_plan, named_statics, walked_cells
 from robogpt_simulator.geometry3d import parse_object_id
+from robogpt_simulator.scene import MAX_COORD, FloorPlan, load_floor_plan, named_statics, walked_cells
 from robogpt_simulator.world import CONTAINERS, DIRTYABLE, OPEN_AT_START, Agent, SimObject, World, new_object
 
 AGENT_EYE_OFFSET = 0.675  # AI2-THOR: the camera sits this far above the agent's centre (y ~ 0.901)
@@ -30,10 +30,13 @@ class _Loose(BaseModel):
     model_config = ConfigDict(extra="ignore")
 
 
+Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD, allow_inf_nan=False)]  # metres; a house is smaller
+
+
 class _Vec(_Loose):
-    x: float
-    y: float
-    z: float
+    x: Coord
+    y: Coord
+    z: Coord
 
 
 class _Pose(_Loose):
@@ -47,11 +50,11 @@ class _Toggle(_Loose):
 
 
 class _Init(_Loose):
-    x: float
-    z: float
-    y: float = 0.9010459
-    rotation: float = 0.0
-    horizon: float = 30.0
+    x: Coord
+    z: Coord
+    y: Coord = 0.9010459
+    rotation: Annotated[float, Field(allow_inf_nan=False)] = 0.0
+    horizon: Annotated[float, Field(allow_inf_nan=False)] = 30.0
 
 
 class _Scene(_Loose):

@@ -20,6 +20,7 @@ Movable objects come from each task's `object_poses`, not from here.
 from __future__ import annotations
 
 import json
+import math
 import re
 from dataclasses import dataclass
 from functools import cache, cached_property
@@ -36,6 +37,7 @@ GRID = 0.25
 HELD_OUT_FLOOR_PLANS = {"unseen_dev": ("FloorPlan5", "FloorPlan210", "FloorPlan305", "FloorPlan420"),
                         "unseen_test": ("FloorPlan30", "FloorPlan220", "FloorPlan310", "FloorPlan430")}
 _STEP = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}  # MoveAhead's cell offset per facing
+MAX_COORD = 100.0  # metres: no coordinate of an ALFRED house is further out (they are within +-10)
 _NAME = re.compile(r"^FloorPlan(\d{1,3})$")
 
 
@@ -127,7 +129,8 @@ def walked_cells(x: float, z: float, rotation: float, low_actions: list[dict]) -
 def named_statics(low_actions: list[dict], known: set[str],
                   movables: list[tuple[str, Vec3]]) -> dict[str, str]:
     """id -> type of the fixed objects the expert's actions name that are not in `known` (the floor
-    plan's openable.json ids) and are not one of the task's movable objects or a slice of one."""
+    plan's openable.json ids) and are not one of the task's movable objects or a slice of one. An id
+    whose coordinates lie outside any house (not finite, or past MAX_COORD) names nothing."""
     out: dict[str, str] = {}
     for act in low_actions:
         api = act["api_action"]
@@ -135,6 +138,8 @@ def named_statics(low_actions: list[dict], known: set[str],
             oid = api.get(key)
             parsed = parse_object_id(oid) if isinstance(oid, str) else None
             if parsed is None or oid in known or "_" in oid.split("|")[-1]:  # Type|x|y|z|TypeSliced_i
+                continue
+            if not all(math.isfinite(v) and abs(v) <= MAX_COORD for v in parsed[1]):
                 continue
             if any(t == oid.split("|")[0] and all(abs(a - b) < 0.006 for a, b in zip(p, parsed[1])) for t, p in movables):
                 continue
