@@ -8,7 +8,8 @@ import numpy as np
 
 from robogpt_shared.geometry import Pose
 from robogpt_orchestrator.agent.navigation import MapView, Navigator, horizon_for
-from robogpt_orchestrator.evaluation import done_keys, markdown, table
+from robogpt_orchestrator.evaluation import done_keys, table
+from robogpt_orchestrator.report import markdown
 
 
 def view_with_wall() -> MapView:
@@ -81,7 +82,7 @@ def test_the_table_aggregates_results_and_resume_skips_done_items(tmp_path):
     assert summary["full"]["n"] == 2 and summary["full"]["sr"] == 0.5 and summary["full"]["replans"] == 1
     assert summary["full"]["plwsr"] == 0.5  # 10/20 length weight on the one success; the crash counts as 0
     assert summary["no-replan"]["sr"] == 0.0 and summary["no-replan"]["gc"] == 0.5
-    assert "| full | 2 | 50.0 |" in markdown(summary)
+    assert "| full | 2 | 50.0 (" in markdown(summary)
 
 
 def test_gt_perception_is_full_run_once_and_shown_twice(tmp_path):

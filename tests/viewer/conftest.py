@@ -78,7 +78,8 @@ def artifacts() -> Path:
 def write_evaluation(run: Path, live: LiveRun) -> Path:
     """An eval --out folder as `robogpt eval episodes` writes it: a success, a failure with a re-plan,
     and a line from before results carried replay data."""
-    from robogpt_orchestrator.evaluation import chart_png, pack_step
+    from robogpt_orchestrator.evaluation import pack_step
+    from robogpt_orchestrator.report import chart_png
 
     run.mkdir(parents=True, exist_ok=True)
     steps = [pack_step(r) for r in live.records]

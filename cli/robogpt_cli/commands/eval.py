@@ -27,10 +27,13 @@ def episodes(
     workers: Annotated[int, typer.Option(min=1, max=16, help="worker processes")] = 1,
     ablation: Annotated[str, typer.Option(help="comma-separated: full,no-roboplanner,no-replan,gt-perception,"
                                                "learned-perception,reference-plans (the agent alone)")] = "full",
-    limit: Annotated[int | None, typer.Option(min=1, help="first K items only")] = None,
-    every: Annotated[int, typer.Option(min=1, help="every N-th item only (an even sample of a sorted split)")] = 1,
-    out: Annotated[Path, typer.Option(help="results folder (results.jsonl, table.md, table.json, table.png); "
-                                           "a rerun resumes")] = Path("eval-out"),
+    annotations: Annotated[str, typer.Option(help="all: every (trajectory, annotation) pair is an episode, as "
+                                                  "in ALFRED; first: annotation 0 only")] = "all",
+    limit: Annotated[int | None, typer.Option(min=1, help="at most K episodes, trajectories taken a task "
+                                                          "type at a time in turn")] = None,
+    every: Annotated[int, typer.Option(min=1, help="every N-th trajectory of each task type only")] = 1,
+    out: Annotated[Path, typer.Option(help="results folder (results.jsonl, table.md, table.json, table.csv, "
+                                           "table.png); a rerun resumes")] = Path("eval-out"),
     with_steps: Annotated[bool, typer.Option("--with-steps", help="plan from the goal and the annotation's "
                                                                   "step-by-step instructions (ALFRED's high + "
                                                                   "low-level setting); use its own --out")] = False,
@@ -38,7 +41,8 @@ def episodes(
 ) -> None:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    from robogpt_orchestrator.evaluation import ABLATIONS, chart_png, load_items, markdown, run_all, table
+    from robogpt_orchestrator.evaluation import ABLATIONS, LEGEND, load_items, run_all, sample, setting, table
+    from robogpt_orchestrator.report import chart_png, csv_text, markdown
     from robogpt_shared.redis_server import EmbeddedRedis
 
     ablations = [a.strip() for a in ablation.split(",") if a.strip()]
@@ -47,9 +51,10 @@ def episodes(
         raise typer.BadParameter(f"unknown ablation(s) {unknown}; known: {list(ABLATIONS)}")
     if not paths and not split:
         raise typer.BadParameter("give PATH... or --split")
-    items = list(load_items(paths or [], split, with_steps=with_steps))[::every]
-    if limit:
-        items = items[:limit]
+    if annotations not in ("all", "first"):
+        raise typer.BadParameter("--annotations is all or first")
+    items = sample(list(load_items(paths or [], split, with_steps=with_steps, annotations=annotations)),
+                   every=every, limit=limit)
     redis = EmbeddedRedis(data_dir=out / "redis", appendonly=False).start()
     try:
         with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
@@ -60,12 +65,39 @@ def episodes(
     finally:
         redis.stop()
     summary = table(out / "results.jsonl", ablations, {i.key for i in items})
+    where = setting(split=split, paths=paths or [], with_steps=with_steps, annotations=annotations, ablations=ablations)
     (out / "table.json").write_text(json.dumps(summary, indent=1) + "\n")
-    (out / "table.md").write_text(markdown(summary) + "\n")
+    (out / "setting.json").write_text(json.dumps(where, indent=1) + "\n")
+    (out / "table.md").write_text(markdown(summary, where, LEGEND) + "\n")
+    (out / "table.csv").write_text(csv_text(summary, where))
     chart_png(summary, out / "table.png")
     if as_json:
         print(json.dumps({a: {k: m[k] for k in ("sr", "gc", "plwsr", "plwgc", "hlp_acc", "n")}
                           for a, m in summary.items()}))
     else:
-        Console().print(markdown(summary))
-        console.print(f"wrote {out}/table.md, table.json, table.png")
+        Console().print(markdown(summary, where, LEGEND))
+        console.print(f"wrote {out}/table.md, table.json, table.csv, table.png")
+
+
+@app.command("export")
+def export(
+    results: Annotated[Path, typer.Argument(help="an evaluation's --out folder (its results.jsonl)")],
+    out: Annotated[Path, typer.Argument(help="where the JSON goes")],
+    fmt: Annotated[str, typer.Option("--format", help="alfred-leaderboard")] = "alfred-leaderboard",
+    split: Annotated[str, typer.Option(help="the leaderboard split the episodes go under")] = "tests_seen",
+    ablation: Annotated[str, typer.Option(help="whose episodes")] = "full",
+) -> None:
+    """Write ALFRED's leaderboard action-sequence JSON ({"tests_seen": [{task_id: [api actions]}], ...})."""
+    from robogpt_orchestrator.export import ExportError, write
+
+    if fmt != "alfred-leaderboard":
+        raise typer.BadParameter("the only format is alfred-leaderboard")
+    path = results / "results.jsonl" if results.is_dir() else results
+    if not path.is_file():
+        raise typer.BadParameter(f"no results.jsonl at {results}")
+    try:
+        n = write(path, out, split, ablation)
+    except ExportError as exc:
+        console.print(f"[red]{exc}[/red]")
+        raise typer.Exit(2) from None
+    console.print(f"wrote {out}: {n} episodes under {split}")

@@ -1,11 +1,15 @@
-"""`robogpt eval episodes`: the paper's Table I (SR, PLWSR, GC, PLWGC, HLP ACC per ablation).
+"""`robogpt eval episodes`: the paper's Table I (SR, PLWSR, GC, PLWGC, HLP ACC per ablation), per task type.
 
 Items: ALFRED traj_data.json files (a file, a folder, a `.tar.zst`, a shipped `.jsonl.zst`), a
-shipped split (`valid_seen`), or a `.jsonl` episode set whose lines are `{"trajectory", "instruction"}`
-or `{"procedural": spec, "instruction"}` (data/orchestrator/name_mismatch.jsonl). Each item runs the
-in-process loop (simulator, perception, planner and Re-Plan built in the worker process) under
-each ablation; `--workers N` runs N processes. Results are appended to `results.jsonl` in the output
-folder as they finish, so a second run skips what is done (resumable).
+shipped split (`valid_seen`, `unseen_dev`, `unseen_test`), or a `.jsonl` episode set whose lines are
+`{"trajectory", "instruction"}` or `{"procedural": spec, "instruction"}`
+(data/orchestrator/name_mismatch.jsonl). As in ALFRED, every (trajectory, annotation) pair of an
+ALFRED trajectory is one episode (`annotations="all"`; "first" keeps annotation 0); `sample` takes an
+even share of trajectories across task types. Each item runs the in-process loop (simulator,
+perception, planner and Re-Plan built in the worker process) under each ablation; `--workers N` runs
+N processes. Results are appended to `results.jsonl` in the output folder as they finish, so a
+second run skips what is done (resumable). An item that is refused or crashes is scored as an
+agent that did nothing (`null_metrics`); report.py makes the tables.
 """
 
 from __future__ import annotations
@@ -21,7 +25,6 @@ from typing import Any
 
 from robogpt_shared.contracts.episode import EpisodeMetrics, EpisodeState, StepRecord
 
-from robogpt_orchestrator.metrics import aggregate
 
 ABLATIONS: dict[str, dict[str, Any]] = {
     "full": {"planner_backend": "robo", "replan": True, "perception_backend": "gt"},
@@ -32,6 +35,33 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     # the agent alone: each ALFRED task's reference plan instead of a planner (runner.REFERENCE)
     "reference-plans": {"planner_backend": "reference", "replan": True, "perception_backend": "gt"},
 }
+LEGEND = {
+    "full": "robo planner, Re-Plan on, ground-truth perception (the simulator's segmentation and depth)",
+    "no-roboplanner": "as full, with the template planner (TF-IDF + SVM slots) in place of the robo planner",
+    "no-replan": "as full, with Re-Plan off",
+    "gt-perception": "the same run as full, shown under the paper's name for it",
+    "learned-perception": "as full, with the learned segmentation and depth nets",
+    "reference-plans": "as full, with each ALFRED task's reference plan in place of a planner (the agent alone)",
+}
+
+
+def setting(*, split: str | None, paths: list[str], with_steps: bool, annotations: str, ablations: list[str]
+            ) -> dict[str, str]:
+    """What a table was measured in: simulator, perception and planner per ablation, instructions,
+    annotations, the items, and the commit."""
+    import subprocess
+
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent,
+                                capture_output=True, text=True, timeout=5).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        commit = "unknown"
+    return {"simulator": "built-in (box renderer, ALFRED rules)",
+            "perception": ", ".join(f"{a}: {ABLATIONS[a]['perception_backend']}" for a in ablations),
+            "planner": ", ".join(f"{a}: {ABLATIONS[a]['planner_backend']}" for a in ablations),
+            "instructions": "goal + step-by-step" if with_steps else "goal only",
+            "annotations": "all per trajectory" if annotations == "all" else "the first per trajectory",
+            "items": split or ", ".join(paths), "commit": commit}
 
 
 @dataclass
@@ -40,6 +70,10 @@ class Item:
     task: dict[str, Any]
     instruction: str | None
     steps: list[str] | None = None  # step-by-step instructions, with --with-steps
+    task_type: str | None = None  # ALFRED's, for the per-type table
+    trajectory: str | None = None  # what `sample` keeps or drops as a whole (all its annotations)
+    task_id: str | None = None  # ALFRED's (trial_T...) and the annotation index: the leaderboard's episode
+    repeat_idx: int | None = None
 
 
 def step_instructions(traj: dict[str, Any], index: int = 0) -> list[str] | None:
@@ -51,21 +85,36 @@ def step_instructions(traj: dict[str, Any], index: int = 0) -> list[str] | None:
     return steps[:64] or None
 
 
-def _alfred_item(key: str, traj: dict[str, Any], instruction: str | None = None, *, with_steps: bool = False,
-                 task: dict[str, Any] | None = None) -> Item:
+def _annotations(traj: dict[str, Any], which: str) -> list[int]:
+    anns = (traj.get("turk_annotations") or {}).get("anns") or []
+    return list(range(len(anns))) if which == "all" and anns else [0]
+
+
+def _alfred_items(key: str, traj: dict[str, Any], instruction: str | None = None, *, with_steps: bool = False,
+                  task: dict[str, Any] | None = None, annotations: str = "all") -> Iterator[Item]:
+    """The trajectory's episodes: one per annotation (key `<id>/ann_<k>`), or one with a given instruction."""
     from robogpt_orchestrator.tasks import _annotation
 
-    return Item(key, task or {"kind": "alfred", "traj_data": traj}, instruction or _annotation(traj, 0),
-                step_instructions(traj) if with_steps else None)
+    task = task or {"kind": "alfred", "traj_data": traj}
+    kind = traj.get("task_type")
+    task_id = traj.get("task_id")
+    if instruction is not None:
+        yield Item(key, task, instruction, step_instructions(traj) if with_steps else None, kind, key, task_id, 0)
+        return
+    for k in _annotations(traj, annotations):
+        yield Item(f"{key}/ann_{k}", task, _annotation(traj, k), step_instructions(traj, k) if with_steps else None,
+                   kind, key, task_id, k)
 
 
-def load_items(paths: list[str], split: str | None = None, *, with_steps: bool = False) -> Iterator[Item]:
+def load_items(paths: list[str], split: str | None = None, *, with_steps: bool = False,
+               annotations: str = "all") -> Iterator[Item]:
     """Evaluation items; `with_steps` adds each ALFRED annotation's step-by-step instructions."""
     from robogpt_simulator.dataset import find_trajectory, iter_traj_files, load_split
 
     if split:
         for tid, row in sorted(load_split(split).items()):
-            yield _alfred_item(tid, row, with_steps=with_steps, task={"kind": "alfred", "trajectory": tid})
+            yield from _alfred_items(tid, row, with_steps=with_steps, task={"kind": "alfred", "trajectory": tid},
+                                     annotations=annotations)
     for raw in paths:
         path = Path(raw)
         if path.suffix == ".jsonl":
@@ -78,12 +127,38 @@ def load_items(paths: list[str], split: str | None = None, *, with_steps: bool =
                                row["instruction"])
                 else:
                     traj = find_trajectory(row["trajectory"])
-                    yield _alfred_item(row.get("id", row["trajectory"]), traj, row.get("instruction"),
-                                       with_steps=with_steps, task={"kind": "alfred", "trajectory": row["trajectory"]})
+                    yield from _alfred_items(row.get("id", row["trajectory"]), traj, row.get("instruction"),
+                                             with_steps=with_steps,
+                                             task={"kind": "alfred", "trajectory": row["trajectory"]})
             continue
         for name, traj in iter_traj_files(path):
             if isinstance(traj, dict):
-                yield _alfred_item(str(traj.get("id") or name), traj, with_steps=with_steps)
+                yield from _alfred_items(str(traj.get("id") or name), traj, with_steps=with_steps,
+                                         annotations=annotations)
+
+
+def sample(items: list[Item], *, every: int = 1, limit: int | None = None) -> list[Item]:
+    """An even share of the trajectories across task types, each with all its items: every `every`-th
+    trajectory of each task type, then (with `limit`) trajectories taken a task type at a time in turn
+    until `limit` items are reached. Order within a type is the items' (sorted) order."""
+    by_type: dict[str | None, list[str]] = {}
+    for it in items:
+        trajs = by_type.setdefault(it.task_type, [])
+        if (it.trajectory or it.key) not in trajs:
+            trajs.append(it.trajectory or it.key)
+    kept = {t: trajs[::every] for t, trajs in by_type.items()}
+    order: list[str] = []
+    for rank in range(max((len(v) for v in kept.values()), default=0)):
+        order += [v[rank] for v in kept.values() if rank < len(v)]
+    of: dict[str, list[Item]] = {}
+    for it in items:
+        of.setdefault(it.trajectory or it.key, []).append(it)
+    out: list[Item] = []
+    for traj in order:
+        if limit is not None and len(out) >= limit:
+            break
+        out += of[traj]
+    return out[:limit] if limit is not None else out
 
 
 # ---- one process's side ----------------------------------------------------------------------------
@@ -138,6 +213,8 @@ async def _run(item: Item, ablation: str) -> dict[str, Any]:
     async def record(step: StepRecord) -> None:
         steps.append(pack_step(step))
 
+    row |= {"task_type": item.task_type, "task_id": item.task_id, "repeat_idx": item.repeat_idx}
+    downstream = None
     try:
         downstream = await _FACTORY.bundle(options["perception_backend"])
         result = await run_task(downstream, state, [], Progress(on_step=record))
@@ -147,9 +224,35 @@ async def _run(item: Item, ablation: str) -> dict[str, Any]:
                 "plan": [p.text for p in result.plan],
                 "replan_records": [r.model_dump(mode="json") for r in result.outcome.replans] if result.outcome else []}
     except Exception as exc:  # noqa: BLE001 - one bad item is a failed episode, not a failed evaluation
-        row |= {"metrics": None, "status": "failed", "failure": f"{type(exc).__name__}: {str(exc)[:200]}"}
+        code = getattr(exc, "code", None)
+        null = await null_metrics(downstream, item) if downstream is not None else None
+        row |= {"metrics": null and null.model_dump(mode="json"), "status": "failed", "not_run": True,
+                "failure": code or f"{type(exc).__name__}: {str(exc)[:200]}"}
     row["steps"] = steps
     return row
+
+
+async def null_metrics(downstream, item: Item) -> EpisodeMetrics | None:
+    """What ALFRED scores for an agent that stops at once: the task reset, its goal conditions as they
+    stand at the start (their real total), the expert's length, 0 steps, the plan wrong. None when the
+    task itself cannot be reset (there is no goal to count)."""
+    from robogpt_shared.kit.errors import ServiceError
+
+    from robogpt_orchestrator.tasks import resolve_task
+
+    try:
+        task = resolve_task(item.task, [], seed=0)
+        reset = await downstream.simulator.reset(task.reset)
+        try:
+            goal = (await downstream.simulator.goal(reset.episode_id)).status
+        finally:
+            await downstream.simulator.close_episode(reset.episode_id)
+    except (ServiceError, ValueError):
+        return None
+    return EpisodeMetrics(success=goal.success, goal_conditions_met=goal.satisfied_conditions,
+                          goal_conditions_total=goal.total_conditions, steps=0,
+                          expert_steps=reset.expert_path_length,
+                          hlp_correct=False if task.reference is not None else None)
 
 
 def replay_task(item: Item, out: Path) -> dict[str, Any]:
@@ -199,53 +302,7 @@ def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int,
 
 
 def table(results: Path, ablations: list[str], keys: set[str] | None = None) -> dict[str, dict[str, Any]]:
-    rows = [json.loads(line) for line in results.read_text().splitlines() if line.strip()] if results.exists() else []
-    out: dict[str, dict[str, Any]] = {}
-    for ab in ablations:
-        mine = [r for r in rows if r["ablation"] == canonical(ab) and (keys is None or r["key"] in keys)]
-        metrics = [EpisodeMetrics.model_validate(r["metrics"]) if r.get("metrics") else
-                   EpisodeMetrics(success=False, goal_conditions_met=0, goal_conditions_total=1, steps=0)
-                   for r in mine]
-        agg = aggregate(metrics).as_dict()
-        agg["replans"] = sum(r.get("replans", 0) for r in mine)
-        out[ab] = agg
-    return out
+    """The tables over results.jsonl (report.tables), each ablation under its own name."""
+    from robogpt_orchestrator.report import read_rows, tables
 
-
-def markdown(summary: dict[str, dict[str, Any]]) -> str:
-    def pct(v: float | None) -> str:
-        return "—" if v is None else f"{100 * v:.1f}"
-
-    lines = ["| ablation | n | SR | PLWSR | GC | PLWGC | HLP ACC | mean steps | re-plans |",
-             "|---|---|---|---|---|---|---|---|---|"]
-    for ab, m in summary.items():
-        lines.append(f"| {ab} | {m['n']} | {pct(m['sr'])} | {pct(m['plwsr'])} | {pct(m['gc'])} | {pct(m['plwgc'])} "
-                     f"| {pct(m['hlp_acc'])} | {m['mean_steps']:.1f} | {m['replans']} |")
-    return "\n".join(lines)
-
-
-def chart_png(summary: dict[str, dict[str, Any]], path: Path) -> None:
-    """A grouped bar chart (SR, PLWSR, GC, PLWGC, HLP ACC per ablation), drawn with OpenCV."""
-    import cv2
-    import numpy as np
-
-    names = ["sr", "plwsr", "gc", "plwgc", "hlp_acc"]
-    colours = [(180, 119, 31), (14, 127, 255), (44, 160, 44), (40, 39, 214), (189, 103, 148)]
-    w, h, pad = 140 * max(1, len(summary)) + 120, 420, 60
-    img = np.full((h, w, 3), 255, np.uint8)
-    cv2.line(img, (pad, h - pad), (w - 20, h - pad), (0, 0, 0), 1)
-    for tick in range(0, 101, 20):
-        y = int(h - pad - tick / 100 * (h - 2 * pad))
-        cv2.putText(img, str(tick), (15, y + 4), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1)
-        cv2.line(img, (pad - 4, y), (w - 20, y), (225, 225, 225), 1)
-    for g, (ab, m) in enumerate(summary.items()):
-        x0 = pad + 10 + g * 140
-        for k, name in enumerate(names):
-            v = m.get(name) or 0.0
-            top = int(h - pad - v * (h - 2 * pad))
-            cv2.rectangle(img, (x0 + k * 22, top), (x0 + k * 22 + 18, h - pad), colours[k], -1)
-        cv2.putText(img, ab[:16], (x0, h - pad + 20), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1)
-    for k, name in enumerate(names):
-        cv2.rectangle(img, (pad + k * 90, 12), (pad + k * 90 + 12, 24), colours[k], -1)
-        cv2.putText(img, name.upper(), (pad + k * 90 + 16, 23), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1)
-    cv2.imwrite(str(path), img)
+    return tables(read_rows(results), ablations, canonical, keys)

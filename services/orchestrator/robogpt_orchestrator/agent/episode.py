@@ -100,12 +100,8 @@ async def run_episode(downstream, reset: ResetResponse, plan: list[PlanStep], op
             await downstream.perception.delete_map(map_id)
         except Exception:  # noqa: BLE001 - the map expires on its own; the outcome matters more
             pass
-    goal = body.goal or reset_goal_status(reset)
+    goal = body.goal or (await downstream.simulator.goal(reset.episode_id)).status  # no action taken: as it stands
     return Outcome(goal, body.steps, body.failures, plan, replans, reason)
-
-
-def reset_goal_status(reset: ResetResponse) -> GoalStatus:
-    return GoalStatus(success=False, satisfied_conditions=0, total_conditions=1, goal_condition_fraction=0.0)
 
 
 async def _replan(downstream, body: Body, plan: list[PlanStep], i: int, options: LoopOptions,
