@@ -124,3 +124,20 @@ def test_the_leaderboard_export_reads_back_in_alfreds_format(tmp_path):
         leaderboard(rows, "valid_seen", "full")
     with pytest.raises(ExportError):
         check({"tests_seen": [{"not a trial": []}], "tests_unseen": []})
+
+
+async def test_a_refused_episode_is_scored_with_its_tasks_real_goal_and_expert_length():
+    from types import SimpleNamespace
+
+    from robogpt_simulator.inprocess import InProcessSimulatorClient
+
+    from robogpt_orchestrator.evaluation import null_metrics
+
+    item = next(i for i in load_items([], "valid_seen", annotations="first")
+                if i.task_type == "pick_two_obj_and_place")
+    m = await null_metrics(SimpleNamespace(simulator=InProcessSimulatorClient()), item)
+    assert m is not None and not m.success and m.steps == 0 and m.hlp_correct is False
+    assert m.goal_conditions_total >= 2 and m.goal_conditions_met < m.goal_conditions_total
+    assert m.expert_steps and m.expert_steps > 10
+    bad = Item("x", {"kind": "alfred", "trajectory": "valid_seen/none/none"}, "x")
+    assert await null_metrics(SimpleNamespace(simulator=InProcessSimulatorClient()), bad) is None
