@@ -29,7 +29,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import zstandard
-from robogpt_simulator.scene import HELD_OUT_FLOOR_PLANS, named_statics, walked_cells
+from robogpt_simulator.scene import HELD_OUT, HELD_OUT_FLOOR_PLANS, named_statics, walked_cells
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "data" / "alfred_traj"
@@ -37,7 +37,6 @@ CATALOG = ROOT / "services" / "simulator" / "robogpt_simulator" / "data" / "scen
 LAYOUTS = ROOT / "services" / "simulator" / "robogpt_simulator" / "data" / "layouts"
 SEED = 20260213
 SAMPLE = 500
-HELD_OUT = {plan for plans in HELD_OUT_FLOOR_PLANS.values() for plan in plans}
 
 
 def trim(traj: dict, traj_id: str) -> dict:

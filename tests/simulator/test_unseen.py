@@ -18,7 +18,7 @@ from robogpt_simulator.dataset import load_split
 from robogpt_simulator.episode import episode_from_traj
 from robogpt_simulator.replay import replay, summarise
 
-HELD_OUT = {plan for plans in scene.HELD_OUT_FLOOR_PLANS.values() for plan in plans}
+HELD_OUT = scene.HELD_OUT
 ROOMS = {"kitchen": range(1, 31), "living room": range(201, 231), "bedroom": range(301, 331),
          "bathroom": range(401, 431)}
 UNSEEN_ALFRED = {10, 219, 308, 424, 9, 29, 215, 226, 315, 325, 404, 425}  # valid_unseen, tests_unseen

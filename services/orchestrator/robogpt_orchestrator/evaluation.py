@@ -20,6 +20,7 @@ import json
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from itertools import zip_longest
 from pathlib import Path
 from typing import Any
 
@@ -141,23 +142,14 @@ def sample(items: list[Item], *, every: int = 1, limit: int | None = None) -> li
     """An even share of the trajectories across task types, each with all its items: every `every`-th
     trajectory of each task type, then (with `limit`) trajectories taken a task type at a time in turn
     until `limit` items are reached. Order within a type is the items' (sorted) order."""
-    by_type: dict[str | None, list[str]] = {}
-    for it in items:
-        trajs = by_type.setdefault(it.task_type, [])
-        if (it.trajectory or it.key) not in trajs:
-            trajs.append(it.trajectory or it.key)
-    kept = {t: trajs[::every] for t, trajs in by_type.items()}
-    order: list[str] = []
-    for rank in range(max((len(v) for v in kept.values()), default=0)):
-        order += [v[rank] for v in kept.values() if rank < len(v)]
     of: dict[str, list[Item]] = {}
     for it in items:
         of.setdefault(it.trajectory or it.key, []).append(it)
-    out: list[Item] = []
-    for traj in order:
-        if limit is not None and len(out) >= limit:
-            break
-        out += of[traj]
+    by_type: dict[str | None, list[str]] = {}
+    for traj, mine in of.items():
+        by_type.setdefault(mine[0].task_type, []).append(traj)
+    turns = zip_longest(*(trajs[::every] for trajs in by_type.values()))
+    out = [it for turn in turns for traj in turn if traj is not None for it in of[traj]]
     return out[:limit] if limit is not None else out
 
 

@@ -99,8 +99,9 @@ def check(doc: Any) -> None:
 
 
 def write(results: Path, out: Path, split: str, ablation: str) -> int:
-    rows = [json.loads(line) for line in results.read_text().splitlines() if line.strip()]
-    doc = leaderboard(rows, split, ablation)
+    from robogpt_orchestrator.report import read_rows
+
+    doc = leaderboard(read_rows(results), split, ablation)
     check(doc)
     out.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
     return len(doc[split])

@@ -22,15 +22,14 @@ from pathlib import Path
 from typing import Any
 
 from robogpt_shared.contracts.episode import EpisodeMetrics
+from robogpt_shared.plan.expand import TaskType
 
 from robogpt_orchestrator.metrics import aggregate
 
 Z95 = 1.959964
 BOOTSTRAP = 1000
 COLUMNS = ("sr", "gc", "plwsr", "plwgc", "hlp_acc")
-TASK_TYPES = ("pick_and_place_simple", "look_at_obj_in_light", "pick_clean_then_place_in_recep",
-              "pick_heat_then_place_in_recep", "pick_cool_then_place_in_recep", "pick_two_obj_and_place",
-              "pick_and_place_with_movable_recep")
+TASK_TYPES = tuple(t.value for t in TaskType)  # ALFRED's seven, in its order
 UNSCORED = EpisodeMetrics(success=False, goal_conditions_met=0, goal_conditions_total=1, steps=0)
 
 

@@ -36,6 +36,7 @@ GRID = 0.25
 # their trajectories ship as the unseen_dev / unseen_test splits (data/alfred_traj/README.md)
 HELD_OUT_FLOOR_PLANS = {"unseen_dev": ("FloorPlan5", "FloorPlan210", "FloorPlan305", "FloorPlan420"),
                         "unseen_test": ("FloorPlan30", "FloorPlan220", "FloorPlan310", "FloorPlan430")}
+HELD_OUT = frozenset(plan for plans in HELD_OUT_FLOOR_PLANS.values() for plan in plans)
 _STEP = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}  # MoveAhead's cell offset per facing
 MAX_COORD = 100.0  # metres: no coordinate of an ALFRED house is further out (they are within +-10)
 _NAME = re.compile(r"^FloorPlan(\d{1,3})$")

@@ -26,15 +26,14 @@ def build(split: str = "train_sample500") -> tuple[dict[str, dict[str, int]], li
     from robogpt_shared.contracts.simulator import ResetRequest
     from robogpt_simulator.dataset import load_split
     from robogpt_simulator.main import build_service
-    from robogpt_simulator.scene import HELD_OUT_FLOOR_PLANS
+    from robogpt_simulator.scene import HELD_OUT
     from robogpt_simulator.settings import SimulatorSettings
 
-    held_out = {plan for plans in HELD_OUT_FLOOR_PLANS.values() for plan in plans}
     service = build_service(SimulatorSettings())
     counts: dict[str, Counter] = defaultdict(Counter)
     plans: set[str] = set()
     for traj_id, row in sorted(load_split(split).items()):
-        if row["scene"]["floor_plan"] in held_out:
+        if row["scene"]["floor_plan"] in HELD_OUT:
             continue
         plans.add(row["scene"]["floor_plan"])
         reset = service.reset(ResetRequest(trajectory_id=traj_id, render=False))
