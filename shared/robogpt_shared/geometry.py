@@ -49,6 +49,7 @@ from __future__ import annotations
 import base64
 import binascii
 import math
+import threading
 from dataclasses import dataclass
 from functools import cache
 
@@ -170,6 +171,39 @@ class FrameShapeError(FrameDecodeError):
     """A well-formed image whose size is not the declared one."""
 
 
+class _Recent:
+    """The last few frames this process encoded, by their text: decoding one of them is a copy.
+
+    Within one process (the in-process agent: simulator, agent and perception in one loop) a frame is
+    encoded once and decoded once or twice; its text is then the key of the array it came from, and
+    the decode skips base64 and PNG. A text from anywhere else is decoded as usual. What a hit
+    returns equals what decoding the text returns (tests/shared/test_geometry.py)."""
+
+    def __init__(self, size: int = 12) -> None:
+        self.size = size
+        self._items: dict[tuple[str, str], np.ndarray] = {}
+        self._lock = threading.Lock()
+
+    def keep(self, kind: str, text: str, array: np.ndarray) -> str:
+        with self._lock:
+            self._items[(kind, text)] = array
+            while len(self._items) > self.size:
+                del self._items[next(iter(self._items))]
+        return text
+
+    def get(self, kind: str, text: str) -> np.ndarray | None:
+        with self._lock:
+            found = self._items.get((kind, text))
+        return None if found is None else found.copy()
+
+    def clear(self) -> None:
+        with self._lock:
+            self._items.clear()
+
+
+RECENT = _Recent()
+
+
 def _b64decode(text: str) -> bytes:
     try:
         return base64.b64decode(text, validate=True)
@@ -207,12 +241,15 @@ def encode_rgb(rgb: np.ndarray) -> str:
     rgb = np.asarray(rgb)
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise ValueError("RGB must be an H x W x 3 uint8 array")
-    return _png_encode(np.ascontiguousarray(rgb[..., ::-1]))
+    return RECENT.keep("rgb", _png_encode(np.ascontiguousarray(rgb[..., ::-1])), rgb.copy())
 
 
 def decode_rgb(text: str, shape: tuple[int, int] | None = None) -> np.ndarray:
     import cv2
 
+    if (image := RECENT.get("rgb", text)) is not None:
+        _check_shape(image.shape, shape)
+        return image
     image = _png_decode(text, cv2.IMREAD_UNCHANGED)
     if image.ndim != 3 or image.shape[2] not in (3, 4) or image.dtype != np.uint8:
         raise FrameDecodeError("RGB PNG must be 8-bit with 3 (or 4) channels")
@@ -224,12 +261,15 @@ def encode_segmentation(ids: np.ndarray) -> str:
     ids = np.asarray(ids)
     if ids.ndim != 2 or not np.issubdtype(ids.dtype, np.integer) or ids.min(initial=0) < 0 or ids.max(initial=0) > 65535:
         raise ValueError("segmentation must be an H x W integer array of ids in 0..65535")
-    return _png_encode(ids.astype(np.uint16))
+    return RECENT.keep("segmentation", _png_encode(ids.astype(np.uint16)), ids.astype(np.int32))
 
 
 def decode_segmentation(text: str, shape: tuple[int, int] | None = None) -> np.ndarray:
     import cv2
 
+    if (image := RECENT.get("segmentation", text)) is not None:
+        _check_shape(image.shape, shape)
+        return image
     image = _png_decode(text, cv2.IMREAD_UNCHANGED)
     if image.ndim != 2 or image.dtype not in (np.uint8, np.uint16):
         raise FrameDecodeError("segmentation PNG must be single-channel 8- or 16-bit")
@@ -241,12 +281,18 @@ def encode_depth(depth: np.ndarray) -> str:
     depth = np.asarray(depth)
     if depth.ndim != 2:
         raise ValueError("depth must be an H x W array")
-    return base64.b64encode(depth.astype("<f4").tobytes()).decode("ascii")
+    little = depth.astype("<f4")
+    return RECENT.keep("depth", base64.b64encode(little.tobytes()).decode("ascii"), little.astype(np.float32))
 
 
 def decode_depth(text: str, shape: tuple[int, int]) -> np.ndarray:
-    raw = _b64decode(text)
     height, width = shape
+    if (depth := RECENT.get("depth", text)) is not None:
+        if depth.size != height * width:
+            raise FrameShapeError(f"depth payload is {depth.size * 4} bytes, declared {height}x{width} float32 "
+                                  f"needs {height * width * 4}")
+        return depth.reshape(height, width)
+    raw = _b64decode(text)
     if len(raw) != height * width * 4:
         raise FrameShapeError(f"depth payload is {len(raw)} bytes, declared {height}x{width} float32 needs {height * width * 4}")
     return np.frombuffer(raw, dtype="<f4").reshape(height, width).astype(np.float32)

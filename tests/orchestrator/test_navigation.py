@@ -77,23 +77,12 @@ def test_the_table_aggregates_results_and_resume_skips_done_items(tmp_path):
          "goal_conditions_total": 2, "steps": 40, "expert_steps": 10, "hlp_correct": False}},
     ]
     results.write_text("".join(json.dumps(r) + "\n" for r in rows))
-    assert done_keys(results) == {("full", "a"), ("full", "b"), ("no-replan", "a")}
+    assert done_keys(rows) == {("full", "a"), ("full", "b"), ("no-replan", "a")}
     summary = table(results, ["full", "no-replan"])
     assert summary["full"]["n"] == 2 and summary["full"]["sr"] == 0.5 and summary["full"]["replans"] == 1
     assert summary["full"]["plwsr"] == 0.5  # 10/20 length weight on the one success; the crash counts as 0
     assert summary["no-replan"]["sr"] == 0.0 and summary["no-replan"]["gc"] == 0.5
     assert "| full | 2 | 50.0 (" in markdown(summary)
-
-
-def test_gt_perception_is_full_run_once_and_shown_twice(tmp_path):
-    from robogpt_orchestrator.evaluation import canonical
-
-    assert canonical("gt-perception") == "full" and canonical("no-replan") == "no-replan"
-    results = tmp_path / "results.jsonl"
-    results.write_text(json.dumps({"key": "a", "ablation": "full", "metrics": {
-        "success": True, "goal_conditions_met": 1, "goal_conditions_total": 1, "steps": 5, "expert_steps": 5}}) + "\n")
-    summary = table(results, ["full", "gt-perception"])
-    assert summary["gt-perception"] == summary["full"] and summary["full"]["sr"] == 1.0
 
 
 def test_exploration_goals_keep_their_distance_from_where_the_agent_looked_around():

@@ -141,3 +141,33 @@ async def test_a_refused_episode_is_scored_with_its_tasks_real_goal_and_expert_l
     assert m.expert_steps and m.expert_steps > 10
     bad = Item("x", {"kind": "alfred", "trajectory": "valid_seen/none/none"}, "x")
     assert await null_metrics(SimpleNamespace(simulator=InProcessSimulatorClient()), bad) is None
+
+
+def test_an_ablation_is_full_or_its_changes_and_has_one_name():
+    from robogpt_orchestrator.evaluation import UnknownAblation, ablation_options, canonical, legend
+
+    assert ablation_options("full") == {"planner_backend": "robo", "replan": True, "perception_backend": "learned"}
+    assert ablation_options("gt-perception")["perception_backend"] == "gt"
+    assert canonical("no-replan+gt-perception") == canonical(" gt-perception + no-replan ") == "gt-perception+no-replan"
+    assert ablation_options("gt-perception+no-replan") == {"planner_backend": "robo", "replan": False,
+                                                           "perception_backend": "gt"}
+    for bad in ("learned-perception", "gt-perception+", "no-roboplanner+reference-plans", "no-replan+no-replan"):
+        with pytest.raises(UnknownAblation):
+            canonical(bad)
+    text = legend(["full", "no-replan+gt-perception"])
+    assert list(text) == ["full", "gt-perception+no-replan"] and "learned" in text["full"]
+    assert "ground-truth perception" in text["gt-perception+no-replan"] and "Re-Plan off" in text["gt-perception+no-replan"]
+
+
+def test_results_of_a_name_under_another_definition_are_refused(tmp_path):
+    from robogpt_orchestrator.evaluation import StaleResults, table
+
+    results = tmp_path / "results.jsonl"
+    old_full = {"key": "a", "ablation": "full", "options": {"planner_backend": "robo", "replan": True,
+                                                             "perception_backend": "gt"},
+                "metrics": {"success": True, "goal_conditions_met": 1, "goal_conditions_total": 1, "steps": 5,
+                            "expert_steps": 5}}
+    results.write_text(json.dumps(old_full) + "\n")
+    with pytest.raises(StaleResults, match="perception_backend"):
+        table(results, ["full"])
+    assert table(results, ["gt-perception"])["gt-perception"]["n"] == 0  # another name: not these rows

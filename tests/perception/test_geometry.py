@@ -95,6 +95,28 @@ def test_codecs_round_trip():
     assert base64.b64decode(g.encode_depth(np.array([[1.0]])))[:4] == np.float32(1.0).astype("<f4").tobytes()
 
 
+def test_a_frame_encoded_here_decodes_from_memory_to_what_decoding_gives():
+    rng = np.random.default_rng(1)
+    frames = {"rgb": (g.encode_rgb, g.decode_rgb, rng.integers(0, 256, (300, 300, 3), dtype=np.uint8)),
+              "segmentation": (g.encode_segmentation, g.decode_segmentation,
+                               rng.integers(0, 3000, (300, 300)).astype(np.int64)),
+              "depth": (g.encode_depth, g.decode_depth, (rng.random((300, 300)) * 5).astype(np.float64))}
+    for kind, (encode, decode, array) in frames.items():
+        text = encode(array)
+        remembered = decode(text, (300, 300))
+        g.RECENT.clear()
+        decoded = decode(text, (300, 300))
+        assert remembered.dtype == decoded.dtype and remembered.shape == decoded.shape, kind
+        np.testing.assert_array_equal(remembered, decoded)
+        text = encode(array)
+        decode(text, (300, 300))[:] = 0  # the caller owns what it gets: the memory is untouched
+        np.testing.assert_array_equal(decode(text, (300, 300)), decoded)
+        with pytest.raises(g.FrameShapeError):  # a remembered frame is checked like any other
+            decode(text, (100, 100))
+        if kind == "depth":
+            assert decode(text, (150, 600)).shape == (150, 600)  # as many floats: a payload of that shape
+
+
 def test_decoders_reject_bad_payloads():
     rgb = np.zeros((20, 30, 3), dtype=np.uint8)
     with pytest.raises(g.FrameDecodeError):

@@ -25,8 +25,10 @@ def episodes(
     split: Annotated[str | None, typer.Option(help="a shipped split: valid_seen, unseen_dev, unseen_test "
                                                    "(train floor plans nothing was mined from), train_sample500")] = None,
     workers: Annotated[int, typer.Option(min=1, max=16, help="worker processes")] = 1,
-    ablation: Annotated[str, typer.Option(help="comma-separated: full,no-roboplanner,no-replan,gt-perception,"
-                                               "learned-perception,reference-plans (the agent alone)")] = "full",
+    ablation: Annotated[str, typer.Option(help="comma-separated ablations: full (the paper's: robo planner, "
+                                               "Re-Plan, learned perception) or '+'-joined changes to it of "
+                                               "gt-perception, no-roboplanner, no-replan, reference-plans (the "
+                                               "agent alone), e.g. gt-perception+no-replan")] = "gt-perception",
     annotations: Annotated[str, typer.Option(help="all: every (trajectory, annotation) pair is an episode, as "
                                                   "in ALFRED; first: annotation 0 only")] = "all",
     limit: Annotated[int | None, typer.Option(min=1, help="at most K episodes, trajectories taken a task "
@@ -41,14 +43,24 @@ def episodes(
 ) -> None:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    from robogpt_orchestrator.evaluation import ABLATIONS, LEGEND, load_items, run_all, sample, setting, table
+    from robogpt_orchestrator.evaluation import (
+        StaleResults,
+        UnknownAblation,
+        canonical,
+        legend,
+        load_items,
+        run_all,
+        sample,
+        setting,
+        table,
+    )
     from robogpt_orchestrator.report import chart_png, csv_text, markdown
     from robogpt_shared.redis_server import EmbeddedRedis
 
-    ablations = [a.strip() for a in ablation.split(",") if a.strip()]
-    unknown = [a for a in ablations if a not in ABLATIONS]
-    if unknown:
-        raise typer.BadParameter(f"unknown ablation(s) {unknown}; known: {list(ABLATIONS)}")
+    try:
+        ablations = list(dict.fromkeys(canonical(a) for a in ablation.split(",") if a.strip()))
+    except UnknownAblation as exc:
+        raise typer.BadParameter(str(exc)) from exc
     if not paths and not split:
         raise typer.BadParameter("give PATH... or --split")
     if annotations not in ("all", "first"):
@@ -62,20 +74,22 @@ def episodes(
             task = bar.add_task(f"{len(items)} episodes x {len(ablations)} ablations", total=None)
             run_all(items, ablations, out, workers=workers, redis_url=redis.url,
                     progress=lambda n, total: bar.update(task, completed=n, total=total))
+    except StaleResults as exc:
+        raise typer.BadParameter(str(exc), param_hint="--out") from exc
     finally:
         redis.stop()
     summary = table(out / "results.jsonl", ablations, {i.key for i in items})
     where = setting(split=split, paths=paths or [], with_steps=with_steps, annotations=annotations, ablations=ablations)
     (out / "table.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / "setting.json").write_text(json.dumps(where, indent=1) + "\n")
-    (out / "table.md").write_text(markdown(summary, where, LEGEND) + "\n")
+    (out / "table.md").write_text(markdown(summary, where, legend(ablations)) + "\n")
     (out / "table.csv").write_text(csv_text(summary, where))
     chart_png(summary, out / "table.png")
     if as_json:
         print(json.dumps({a: {k: m[k] for k in ("sr", "gc", "plwsr", "plwgc", "hlp_acc", "n")}
                           for a, m in summary.items()}))
     else:
-        Console().print(markdown(summary, where, LEGEND))
+        Console().print(markdown(summary, where, legend(ablations)))
         console.print(f"wrote {out}/table.md, table.json, table.csv, table.png")
 
 
@@ -85,10 +99,17 @@ def export(
     out: Annotated[Path, typer.Argument(help="where the JSON goes")],
     fmt: Annotated[str, typer.Option("--format", help="alfred-leaderboard")] = "alfred-leaderboard",
     split: Annotated[str, typer.Option(help="the leaderboard split the episodes go under")] = "tests_seen",
-    ablation: Annotated[str, typer.Option(help="whose episodes")] = "full",
+    ablation: Annotated[str, typer.Option(help="whose episodes (an ablation as eval episodes names it)")
+                        ] = "gt-perception",
 ) -> None:
     """Write ALFRED's leaderboard action-sequence JSON ({"tests_seen": [{task_id: [api actions]}], ...})."""
+    from robogpt_orchestrator.evaluation import UnknownAblation, canonical
     from robogpt_orchestrator.export import ExportError, write
+
+    try:
+        ablation = canonical(ablation)
+    except UnknownAblation as exc:
+        raise typer.BadParameter(str(exc)) from exc
 
     if fmt != "alfred-leaderboard":
         raise typer.BadParameter("the only format is alfred-leaderboard")

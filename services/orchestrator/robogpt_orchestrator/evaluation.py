@@ -27,23 +27,63 @@ from typing import Any
 from robogpt_shared.contracts.episode import EpisodeMetrics, EpisodeState, StepRecord
 
 
-ABLATIONS: dict[str, dict[str, Any]] = {
-    "full": {"planner_backend": "robo", "replan": True, "perception_backend": "gt"},
-    "no-roboplanner": {"planner_backend": "template", "replan": True, "perception_backend": "gt"},
-    "no-replan": {"planner_backend": "robo", "replan": False, "perception_backend": "gt"},
-    "gt-perception": {"planner_backend": "robo", "replan": True, "perception_backend": "gt"},
-    "learned-perception": {"planner_backend": "robo", "replan": True, "perception_backend": "learned"},
-    # the agent alone: each ALFRED task's reference plan instead of a planner (runner.REFERENCE)
-    "reference-plans": {"planner_backend": "reference", "replan": True, "perception_backend": "gt"},
+# The paper's full system: RoboPlanner, Re-Plan and RoboSkill's learned perception. Every other
+# ablation is named by what it changes, joined with "+" ("gt-perception+no-replan"), always in the
+# order below, so one setting has one name.
+FULL: dict[str, Any] = {"planner_backend": "robo", "replan": True, "perception_backend": "learned"}
+FULL_TEXT = ("RoboGPT as the paper means it: the robo planner, Re-Plan on, perception's learned segmentation "
+             "and depth nets (no simulator sightings)")
+CHANGES: dict[str, tuple[dict[str, Any], str]] = {
+    "gt-perception": ({"perception_backend": "gt"},
+                      "ground-truth perception: the simulator's segmentation and depth, and its visible objects "
+                      "as sightings"),
+    "no-roboplanner": ({"planner_backend": "template"},
+                       "the template planner (TF-IDF + SVM slots) in place of the robo planner"),
+    "no-replan": ({"replan": False}, "Re-Plan off: a target that is not found is not substituted"),
+    "reference-plans": ({"planner_backend": "reference"},
+                        "each ALFRED task's reference plan in place of a planner (the agent alone)"),
 }
-LEGEND = {
-    "full": "robo planner, Re-Plan on, ground-truth perception (the simulator's segmentation and depth)",
-    "no-roboplanner": "as full, with the template planner (TF-IDF + SVM slots) in place of the robo planner",
-    "no-replan": "as full, with Re-Plan off",
-    "gt-perception": "the same run as full, shown under the paper's name for it",
-    "learned-perception": "as full, with the learned segmentation and depth nets",
-    "reference-plans": "as full, with each ALFRED task's reference plan in place of a planner (the agent alone)",
-}
+
+
+class UnknownAblation(ValueError):
+    pass
+
+
+def _changes(name: str) -> list[str]:
+    if name.strip() == "full":
+        return []
+    parts = [p.strip() for p in name.split("+")]
+    unknown = [p for p in parts if p not in CHANGES]
+    if unknown or not parts:
+        raise UnknownAblation(f"unknown ablation part(s) {unknown or [name]}; an ablation is full or a '+' "
+                              f"of {list(CHANGES)}")
+    touched = [k for p in parts for k in CHANGES[p][0]]
+    if len(touched) != len(set(touched)) or len(set(parts)) != len(parts):
+        raise UnknownAblation(f"ablation {name!r} changes one setting twice")
+    return sorted(parts, key=list(CHANGES).index)
+
+
+def canonical(name: str) -> str:
+    """The one name of an ablation: `full`, or its changes in CHANGES order ("no-replan+gt-perception"
+    is "gt-perception+no-replan"). Raises UnknownAblation."""
+    return "+".join(_changes(name)) or "full"
+
+
+def ablation_options(name: str) -> dict[str, Any]:
+    """The episode options of an ablation: FULL with its changes."""
+    out = dict(FULL)
+    for part in _changes(name):
+        out |= CHANGES[part][0]
+    return out
+
+
+def legend(names: list[str]) -> dict[str, str]:
+    """What each ablation is, as the table prints it."""
+    out = {}
+    for name in map(canonical, names):
+        parts = _changes(name)
+        out[name] = "as full, with " + "; and ".join(CHANGES[p][1] for p in parts) if parts else FULL_TEXT
+    return out
 
 
 def setting(*, split: str | None, paths: list[str], with_steps: bool, annotations: str, ablations: list[str]
@@ -58,8 +98,8 @@ def setting(*, split: str | None, paths: list[str], with_steps: bool, annotation
     except (OSError, subprocess.SubprocessError):
         commit = "unknown"
     return {"simulator": "built-in (box renderer, ALFRED rules)",
-            "perception": ", ".join(f"{a}: {ABLATIONS[a]['perception_backend']}" for a in ablations),
-            "planner": ", ".join(f"{a}: {ABLATIONS[a]['planner_backend']}" for a in ablations),
+            "perception": ", ".join(f"{a}: {ablation_options(a)['perception_backend']}" for a in ablations),
+            "planner": ", ".join(f"{a}: {ablation_options(a)['planner_backend']}" for a in ablations),
             "instructions": "goal + step-by-step" if with_steps else "goal only",
             "annotations": "all per trajectory" if annotations == "all" else "the first per trajectory",
             "items": split or ", ".join(paths), "commit": commit}
@@ -195,7 +235,7 @@ async def _run(item: Item, ablation: str) -> dict[str, Any]:
     from robogpt_orchestrator.agent.episode import Progress
     from robogpt_orchestrator.runner import run_task
 
-    options = {**ABLATIONS[ablation], "max_steps": 1000, "max_failures": 10, "seed": 0}
+    options = {**ablation_options(ablation), "max_steps": 1000, "max_failures": 10, "seed": 0}
     state = EpisodeState(episode_id=f"eval-{abs(hash((item.key, ablation)))}", instruction=item.instruction or "",
                          step_instructions=item.steps or [], task=item.task, options=options)
     row: dict[str, Any] = {"key": item.key, "ablation": ablation, "instruction": state.instruction,
@@ -261,23 +301,39 @@ def replay_task(item: Item, out: Path) -> dict[str, Any]:
 
 
 # ---- the driver ------------------------------------------------------------------------------------
-def canonical(ablation: str) -> str:
-    """The first ablation with the same options (gt-perception is full's setting): run once, shown twice."""
-    return next(name for name, opts in ABLATIONS.items() if opts == ABLATIONS[ablation])
+class StaleResults(ValueError):
+    """results.jsonl holds episodes of an ablation name run under another definition of it."""
 
 
-def done_keys(results: Path) -> set[tuple[str, str]]:
-    if not results.exists():
-        return set()
-    return {(r["ablation"], r["key"]) for r in map(json.loads, results.read_text().splitlines()) if r}
+SETTING_KEYS = tuple(FULL)
+
+
+def check_rows(rows: list[dict[str, Any]], names: list[str]) -> None:
+    """Refuses rows of `names` whose recorded options are not the ablation's options today (a folder
+    from before a definition changed: resuming or tabling it would mix two settings under one name)."""
+    for name in names:
+        want = {k: ablation_options(name)[k] for k in SETTING_KEYS}
+        for r in rows:
+            got = r.get("options")
+            if r["ablation"] == name and got is not None and {k: got.get(k) for k in SETTING_KEYS} != want:
+                raise StaleResults(f"{r['key']!r} under {name!r} ran with {({k: got.get(k) for k in SETTING_KEYS})},"
+                                   f" but {name!r} is now {want}: use another --out")
+
+
+def done_keys(rows: list[dict[str, Any]]) -> set[tuple[str, str]]:
+    return {(r["ablation"], r["key"]) for r in rows}
 
 
 def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int, redis_url: str,
             progress=None) -> None:
     out.mkdir(parents=True, exist_ok=True)
+    from robogpt_orchestrator.report import read_rows
+
     results = out / "results.jsonl"
-    done = done_keys(results)
     runs = list(dict.fromkeys(canonical(ab) for ab in ablations))
+    rows = read_rows(results)
+    check_rows(rows, runs)
+    done = done_keys(rows)
     todo = [(it, ab) for ab in runs for it in items if (ab, it.key) not in done]
     if progress is not None:
         progress(0, len(todo))
@@ -294,7 +350,10 @@ def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int,
 
 
 def table(results: Path, ablations: list[str], keys: set[str] | None = None) -> dict[str, dict[str, Any]]:
-    """The tables over results.jsonl (report.tables), each ablation under its own name."""
+    """The tables over results.jsonl (report.tables), one per ablation under its one name."""
     from robogpt_orchestrator.report import read_rows, tables
 
-    return tables(read_rows(results), ablations, canonical, keys)
+    names = list(dict.fromkeys(map(canonical, ablations)))
+    rows = read_rows(results)
+    check_rows(rows, names)
+    return tables(rows, names, keys)

@@ -86,12 +86,12 @@ def task_type_of(row: dict[str, Any]) -> str | None:
     return None
 
 
-def tables(rows: list[dict[str, Any]], ablations: list[str], canonical, keys: set[str] | None = None
+def tables(rows: list[dict[str, Any]], ablations: list[str], keys: set[str] | None = None
            ) -> dict[str, dict[str, Any]]:
     """{ablation: {overall figures..., "by_task_type": {type: figures}}} over the rows of each ablation."""
     out: dict[str, dict[str, Any]] = {}
     for ab in ablations:
-        mine = [r for r in rows if r["ablation"] == canonical(ab) and (keys is None or r["key"] in keys)]
+        mine = [r for r in rows if r["ablation"] == ab and (keys is None or r["key"] in keys)]
         block = summarise(mine)
         by_type: dict[str, list[dict[str, Any]]] = {}
         for r in mine:
