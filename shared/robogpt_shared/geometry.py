@@ -56,6 +56,8 @@ from functools import cache
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from robogpt_shared.contracts.base import Finite
+
 CAMERA_HEIGHT = 1.576
 HFOV_DEG = 60.0
 FRAME_SIZE = 300
@@ -66,9 +68,9 @@ class Pose(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    x: float = Field(allow_inf_nan=False)
-    z: float = Field(allow_inf_nan=False)
-    rotation: float = Field(0.0, allow_inf_nan=False, description="yaw, degrees, 0 = +z, clockwise from above")
+    x: Finite
+    z: Finite
+    rotation: Finite = Field(0.0, description="yaw, degrees, 0 = +z, clockwise from above")
     horizon: float = Field(0.0, ge=-90.0, le=90.0, description="pitch, degrees, positive = looking down")
     camera_height: float = Field(CAMERA_HEIGHT, gt=0.0, le=10.0, description="eye height above the floor, m")
 
