@@ -14,7 +14,7 @@ import pytest
 from tests.integration.stack import Stack, run_cli, start
 
 pytestmark = pytest.mark.integration
-TASK = {"kind": "alfred", "trajectory": "valid_seen/pick_and_place_simple-Mug-None-SinkBasin-1/trial_T1"}
+TASK = {"kind": "alfred", "trajectory": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"}
 REAL_TASK = {"kind": "alfred",
              "trajectory": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"}
 
@@ -40,7 +40,7 @@ def test_every_service_is_live_ready_and_exports_metrics(stack: Stack):
 
 def test_episode_roundtrip_with_idempotency_and_request_id(stack: Stack):
     key = uuid.uuid4().hex
-    body = {"instruction": "Put a clean mug in the coffee machine.", "task": TASK}
+    body = {"instruction": "Put the soap bottle in the cabinet under the sink.", "task": TASK}
     with httpx.Client(base_url=stack.orchestrator, timeout=10) as http:
         first = http.post("/episodes", json=body, headers={"Idempotency-Key": key, "X-Request-ID": "it-1"})
         second = http.post("/episodes", json=body, headers={"Idempotency-Key": key})

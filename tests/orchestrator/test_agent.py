@@ -70,13 +70,12 @@ async def test_a_real_valid_seen_episode_succeeds_through_the_worker(env, factor
     assert len(steps) == m.steps and any(s.action == "PutObject" and s.success for s in steps)
 
 
-async def test_an_unknown_trajectory_fails_the_episode_clearly(env, factory):
+async def test_an_unknown_trajectory_is_refused_before_it_is_queued(env):
     store, service = env
-    state, _ = await service.create(CreateEpisodeRequest(instruction="do it",
-                                                         task=AlfredTask(trajectory="valid_seen/nope/none")), None)
-    await Worker(store, AgentRunner(factory.bundle), WorkerConfig(consumer="t", block_ms=50)).run_once()
-    final = await store.get(state.episode_id)
-    assert final.status is EpisodeStatus.FAILED and final.failure.code == "unknown_task"
+    with pytest.raises(UnknownTask):
+        await service.create(CreateEpisodeRequest(instruction="do it", task=AlfredTask(trajectory="valid_seen/nope/none")),
+                             None)
+    assert await store.list(before=None, limit=10) == []
 
 
 def test_task_files_outside_the_data_folders_are_refused_unread(tmp_path):

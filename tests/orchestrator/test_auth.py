@@ -10,7 +10,7 @@ from fastapi.testclient import TestClient
 from robogpt_orchestrator.main import create_app
 from robogpt_orchestrator.settings import OrchestratorSettings
 
-BODY = {"instruction": "put a mug away", "task": {"kind": "alfred", "trajectory": "valid_seen/x/y"}}
+BODY = {"instruction": "put a mug away", "task": {"kind": "alfred", "trajectory": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"}}
 
 
 @pytest.fixture

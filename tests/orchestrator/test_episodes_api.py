@@ -12,7 +12,7 @@ from robogpt_orchestrator.main import create_app
 from robogpt_orchestrator.queue import queue_key
 from robogpt_orchestrator.settings import OrchestratorSettings
 
-TASK = {"kind": "alfred", "trajectory": "valid_seen/pick_and_place_simple-Mug-None-SinkBasin-1/trial_T1"}
+TASK = {"kind": "alfred", "trajectory": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"}
 
 
 @pytest.fixture
@@ -22,7 +22,8 @@ def prefix() -> str:
 
 @pytest.fixture
 def client(redis_url, prefix):
-    settings = OrchestratorSettings(redis_url=redis_url, redis_prefix=prefix, check_downstream=False)
+    settings = OrchestratorSettings(redis_url=redis_url, redis_prefix=prefix, check_downstream=False,
+                                    planner_url="http://127.0.0.1:1")  # no planner: backends are not checked
     with TestClient(create_app(settings)) as c:
         yield c
 
@@ -82,6 +83,87 @@ def test_bad_input_is_4xx_and_writes_nothing(client, redis_url, prefix, body):
     assert redis.Redis.from_url(redis_url).xlen(queue_key(prefix)) == 0
 
 
+@pytest.mark.parametrize(
+    ("task", "code"),
+    [
+        ({"kind": "alfred", "file": "../../../../etc/passwd"}, "task_path_refused"),
+        ({"kind": "alfred", "file": "/proc/self/environ"}, "task_path_refused"),
+        ({"kind": "alfred", "file": "alfred_traj/\x00valid_seen.jsonl.zst"}, "task_path_refused"),
+        ({"kind": "alfred", "trajectory": "valid_seen/nope/none"}, "unknown_task"),
+        ({"kind": "alfred"}, "invalid_task"),
+        ({"kind": "procedural", "spec": {}}, "invalid_task"),
+        ({"kind": "procedural", "spec": {"scene": "FloorPlan1", "goal": {"nonsense": 1}}}, "invalid_task"),
+    ],
+)
+def test_a_task_that_cannot_run_is_refused_at_the_door(client, redis_url, prefix, task, code):
+    from robogpt_orchestrator.settings import REPO_DATA
+
+    r = client.post("/episodes", json={"instruction": "do it", "task": task})
+    assert (r.status_code, r.json()["error"]["code"]) == (422, code), r.text
+    assert str(REPO_DATA) not in r.text and "/work" not in r.text  # no server folder in any detail
+    assert redis.Redis.from_url(redis_url).xlen(queue_key(prefix)) == 0
+    assert client.get("/episodes").json()["episodes"] == []
+
+
+def test_a_task_file_inside_the_data_folders_is_read_at_the_door(redis_url, prefix, tmp_path):
+    import json
+
+    from robogpt_simulator.dataset import find_trajectory
+
+    (tmp_path / "task.json").write_text(json.dumps(find_trajectory(TASK["trajectory"])))
+    (tmp_path / "broken.json").write_text("{not json")
+    (tmp_path / "list.json").write_text("[]")
+    settings = OrchestratorSettings(redis_url=redis_url, redis_prefix=prefix, check_downstream=False,
+                                    planner_url="http://127.0.0.1:1", data_dirs=[tmp_path])
+    with TestClient(create_app(settings)) as client:
+        def post(name: str):
+            return client.post("/episodes", json={"instruction": "do it",
+                                                  "task": {"kind": "alfred", "file": str(tmp_path / name)}})
+
+        assert post("task.json").status_code == 202
+        for name, code in (("missing.json", "unknown_task"), ("broken.json", "invalid_task"),
+                           ("list.json", "invalid_task")):
+            r = post(name)
+            assert (r.status_code, r.json()["error"]["code"]) == (422, code), name
+        assert len(client.get("/episodes").json()["episodes"]) == 1
+
+
+async def test_an_unknown_planner_backend_is_refused_and_an_unreachable_planner_lets_it_in(redis_url, prefix):
+    import redis.asyncio as aioredis
+
+    from robogpt_shared.contracts.orchestrator import (
+        AlfredTask,
+        CreateEpisodeRequest,
+        EpisodeOptions,
+        UnknownPlannerBackend,
+    )
+    from robogpt_shared.store import EpisodeStore
+
+    from robogpt_orchestrator.service import EpisodeService
+
+    r = aioredis.Redis.from_url(redis_url)
+    store = EpisodeStore(r, prefix=prefix, ttl_s=60)
+    known: dict[str, set[str] | None] = {"now": {"robo", "template"}}
+
+    async def backends():
+        return known["now"]
+
+    service = EpisodeService(store, r, idempotency_ttl_s=60, planner_backends=backends)
+
+    def request(backend: str) -> CreateEpisodeRequest:
+        return CreateEpisodeRequest(instruction="go", task=AlfredTask(**TASK),
+                                    options=EpisodeOptions(planner_backend=backend))
+
+    with pytest.raises(UnknownPlannerBackend) as refused:
+        await service.create(request("gpt9"), None)
+    assert "reference" in refused.value.detail["known"]
+    for ok in ("robo", "template", "reference"):
+        assert (await service.create(request(ok), None))[1]
+    known["now"] = None  # the planner cannot be asked: the worker will say
+    assert (await service.create(request("gpt9"), None))[1]
+    await r.aclose()
+
+
 def test_unknown_episode_and_paging(client):
     r = client.get("/episodes/does-not-exist")
     assert (r.status_code, r.json()["error"]["code"]) == (404, "episode_not_found")
@@ -116,7 +198,7 @@ async def test_typed_client_roundtrip_and_error_mapping(redis_url, prefix):
     app = create_app(OrchestratorSettings(redis_url=redis_url, redis_prefix=prefix, check_downstream=False))
     async with app.router.lifespan_context(app):
         client = OrchestratorClient("http://orch", transport=httpx.ASGITransport(app=app))
-        req = CreateEpisodeRequest(instruction="put a mug away", task=AlfredTask(trajectory="valid_seen/x/y"))
+        req = CreateEpisodeRequest(instruction="put a mug away", task=AlfredTask(**TASK))
         made = await client.create_episode(req, idempotency_key="k")
         again = await client.create_episode(req, idempotency_key="k")
         assert made.episode_id == again.episode_id

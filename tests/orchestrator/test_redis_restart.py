@@ -27,7 +27,7 @@ async def test_an_episode_survives_a_redis_restart(tmp_path):
         store = EpisodeStore(redis, prefix=prefix)
         await ensure_group(redis, prefix)
         state, _ = await EpisodeService(store, redis, idempotency_ttl_s=60).create(
-            CreateEpisodeRequest(instruction="go", task=AlfredTask(trajectory="valid_seen/x/y")), None)
+            CreateEpisodeRequest(instruction="go", task=AlfredTask(trajectory="valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518")), None)
         await redis.aclose()
         stop = asyncio.Event()
         runner = SlowRunner(steps=30, delay=0.05)

@@ -22,7 +22,7 @@ from robogpt_orchestrator.service import EpisodeService
 from robogpt_orchestrator.worker import Worker, WorkerConfig
 from tests.orchestrator.slow_runner import SlowRunner
 
-REQ = CreateEpisodeRequest(instruction="put a mug away", task=AlfredTask(trajectory="valid_seen/x/y"))
+REQ = CreateEpisodeRequest(instruction="put a mug away", task=AlfredTask(trajectory="valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"))
 
 
 @pytest.fixture

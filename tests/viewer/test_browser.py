@@ -145,10 +145,10 @@ def test_not_found_and_no_frames_pages(stack, page, artifacts):
     response = page.goto(stack + "/episodes/0123456789abcdef/view")
     assert response.status == 404 and "There is no episode" in page.inner_text("main")
     page.screenshot(path=artifacts / "06-not-found.png")
-    r = httpx.post(f"{stack}/episodes", json={"instruction": "Put the soap bottle away.",
-                                              "task": {"kind": "alfred", "trajectory": "valid_seen/none/trial_x"}})
+    r = httpx.post(f"{stack}/episodes", json={"instruction": "hello", "options": {"planner_backend": "template"},
+                                              "task": {"kind": "alfred", "trajectory": TRAJECTORY}})
     page.goto(f"{stack}/episodes/{r.json()['episode_id']}/view")
     page.wait_for_function("() => document.querySelector('#status').textContent === 'failed'", timeout=30_000)
     assert page.locator("#waiting").is_visible() and page.locator("#view-rgb").is_hidden()
-    assert "unknown_task" in page.inner_text("#metrics")
+    assert "unplannable_instruction" in page.inner_text("#metrics")
     page.screenshot(path=artifacts / "07-no-frames.png", full_page=True)

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import secrets
+import time
 
 import httpx
 import redis.asyncio as aioredis
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse
 
+from robogpt_shared.clients.planner import PlannerClient
 from robogpt_shared.clients.simulator import SimulatorClient
+from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.kit.app import create_service_app
 from robogpt_shared.kit.health import ReadinessCheck
 from robogpt_shared.store import EpisodeStore
@@ -36,13 +39,34 @@ def _downstream_check(name: str, url: str, http: httpx.AsyncClient) -> Readiness
     return ReadinessCheck(name, check)
 
 
+def planner_backends(url: str, *, ttl_s: float = 30.0, timeout: float = 2.0):
+    """The planner's registered backend names (GET /backends), cached for `ttl_s`; None while the
+    planner cannot be asked (a planner outage does not close the door)."""
+    cache: dict[str, object] = {"at": float("-inf"), "names": None}
+
+    async def known() -> set[str] | None:
+        now = time.monotonic()
+        if now - cache["at"] > ttl_s:
+            try:
+                async with PlannerClient(url, timeout=timeout, retries=0) as client:
+                    cache["names"] = {b.name for b in (await client.backends()).backends}
+            except ServiceError:
+                cache["names"] = None
+            cache["at"] = now
+        return cache["names"]
+
+    return known
+
+
 def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator=None) -> FastAPI:
     """`replay_simulator`: the simulator client the viewer replays episodes on (default: the
     simulator service at `simulator_url`; tests pass the in-process client)."""
     settings = settings or OrchestratorSettings()
     redis = aioredis.Redis.from_url(settings.redis_url)
     store = EpisodeStore(redis, prefix=settings.redis_prefix, ttl_s=settings.episode_ttl_s)
-    service = EpisodeService(store, redis, idempotency_ttl_s=settings.idempotency_ttl_s)
+    service = EpisodeService(store, redis, idempotency_ttl_s=settings.idempotency_ttl_s,
+                             data_dirs=list(settings.data_dirs),
+                             planner_backends=planner_backends(settings.planner_url))
     http = httpx.AsyncClient(timeout=1.5)
     group_ready = {"done": False}
 

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import uuid
+from collections.abc import Awaitable, Callable
 from datetime import datetime
+from pathlib import Path
 
 import redis.asyncio as aioredis
 
@@ -16,10 +19,12 @@ from robogpt_shared.contracts.orchestrator import (
     EpisodeResponse,
     EpisodeSummary,
     IdempotencyKeyReused,
+    UnknownPlannerBackend,
 )
 from robogpt_shared.store import EpisodeNotFound, EpisodeStore
 from robogpt_orchestrator.events import follow, publish
 from robogpt_orchestrator.queue import queue_key
+from robogpt_orchestrator.tasks import resolve_task
 
 
 def episode_response(state: EpisodeState) -> EpisodeResponse:
@@ -31,16 +36,36 @@ def episode_response(state: EpisodeState) -> EpisodeResponse:
 
 
 class EpisodeService:
-    def __init__(self, store: EpisodeStore, redis: aioredis.Redis, *, idempotency_ttl_s: int) -> None:
+    """`data_dirs`: where task files may be; `planner_backends`: the planner backends registered now
+    (None when the planner cannot say: the episode is then taken, and a wrong name fails in the worker)."""
+
+    def __init__(self, store: EpisodeStore, redis: aioredis.Redis, *, idempotency_ttl_s: int,
+                 data_dirs: list[Path] | None = None,
+                 planner_backends: Callable[[], Awaitable[set[str] | None]] | None = None) -> None:
         self.store = store
         self.redis = redis
         self.idempotency_ttl_s = idempotency_ttl_s
+        self.data_dirs = list(data_dirs or [])
+        self.planner_backends = planner_backends
+
+    async def admit(self, request: CreateEpisodeRequest) -> None:
+        """Refuses at the door (422) what a worker could not run: a task file outside the data folders,
+        missing or not a trajectory, an unknown trajectory, an invalid procedural spec, an unknown
+        planner backend."""
+        await asyncio.to_thread(resolve_task, request.task.model_dump(mode="json"), self.data_dirs)
+        backend = request.options.planner_backend
+        if backend != "reference" and self.planner_backends is not None:
+            known = await self.planner_backends()
+            if known is not None and backend not in known:
+                raise UnknownPlannerBackend(f"no planner backend {backend!r}",
+                                            detail={"known": sorted(known | {"reference"})})
 
     def _idem_key(self, key: str) -> str:
         return f"{self.store.prefix}:idem:{hashlib.sha256(key.encode()).hexdigest()}"
 
     async def create(self, request: CreateEpisodeRequest, idempotency_key: str | None) -> tuple[EpisodeState, bool]:
-        """Store and enqueue a new episode; with a key seen before, the episode made then."""
+        """Check, store and enqueue a new episode; with a key seen before, the episode made then."""
+        await self.admit(request)
         episode_id = uuid.uuid4().hex
         fingerprint = hashlib.sha256(request.model_dump_json().encode()).hexdigest()
         if idempotency_key is not None:

@@ -51,13 +51,15 @@ def _annotation(traj: dict[str, Any], index: int) -> str | None:
 
 
 def check_path(path: str, data_dirs: list[Path]) -> Path:
-    """`path` resolved, if inside one of `data_dirs`; TaskPathRefused otherwise (nothing is read)."""
+    """`path` resolved, if inside one of `data_dirs`; TaskPathRefused otherwise (nothing is read; the
+    error names the path as given, never a server folder)."""
+    if "\x00" in path:
+        raise TaskPathRefused("the task file path holds a NUL byte", detail={"path": path[:300]})
     resolved = Path(path).expanduser().resolve()
     for root in data_dirs:
         if resolved.is_relative_to(Path(root).expanduser().resolve()):
             return resolved
-    raise TaskPathRefused("the task file is outside the configured data folders",
-                          detail={"path": path[:300], "data_dirs": [str(d) for d in data_dirs]})
+    raise TaskPathRefused("the task file is outside the configured data folders", detail={"path": path[:300]})
 
 
 def resolve_task(task: dict[str, Any], data_dirs: list[Path], *, seed: int = 0) -> ResolvedTask:

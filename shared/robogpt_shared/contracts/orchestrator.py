@@ -107,12 +107,20 @@ class TaskPathRefused(InvalidInput):
     code = "task_path_refused"
 
 
-class UnknownTask(NotFound):
+class UnknownTask(InvalidInput):
+    """The task names a trajectory or file that does not exist (422: a bad value in a valid request)."""
+
     code = "unknown_task"
 
 
 class InvalidTask(InvalidInput):
     code = "invalid_task"
+
+
+class UnknownPlannerBackend(InvalidInput):
+    """`options.planner_backend` is neither `reference` nor one the planner has registered."""
+
+    code = "unknown_planner_backend"
 
 
 class PlanRejected(InvalidInput):
