@@ -7,19 +7,23 @@ episodes). Every child runs in its own session, so `down` can end it and all it 
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+import secrets
 import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import httpx
 
 from robogpt_cli.stack import SERVICES, service_env, worker_env
+from robogpt_shared.kit.settings import INTERNAL_TOKEN_ENV
 from robogpt_shared.redis_server import EmbeddedRedis, free_port
 
 STATE_FILE = "stack.json"
@@ -31,10 +35,36 @@ def state_dir() -> Path:
 
 @dataclass
 class ProcessInfo:
+    """One process of the stack. `argv` and `env` (the variables it was given on top of the
+    launcher's environment) say how to start it again; a process without `argv` joined the stack
+    by itself (a `robogpt worker` started by hand) and is stopped by `down` but not restarted."""
+
     name: str
     pid: int
     url: str
     log: str
+    argv: list[str] = field(default_factory=list)
+    env: dict[str, str] = field(default_factory=dict)
+
+
+def spawn(argv: list[str], env: dict[str, str], log: str) -> int:
+    """Start one process of the stack in its own session, output appended to `log`; its pid."""
+    with open(log, "ab") as out:
+        proc = subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                env={**os.environ, **env}, start_new_session=True)
+    return proc.pid
+
+
+@contextmanager
+def locked(home: Path) -> Iterator[None]:
+    """Holds the stack's lock (stack.lock): one reader-writer of stack.json at a time."""
+    home.mkdir(parents=True, exist_ok=True)
+    with open(home / "stack.lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 @dataclass
@@ -43,9 +73,13 @@ class StackState:
     redis_embedded: bool
     processes: list[ProcessInfo] = field(default_factory=list)
     started_at: float = field(default_factory=time.time)
+    internal_token: str = ""  # the services' shared secret (ROBOGPT_INTERNAL_TOKEN); the file is 0600
 
     def save(self, home: Path) -> None:
-        (home / STATE_FILE).write_text(json.dumps(asdict(self), indent=2))
+        path = home / STATE_FILE
+        path.touch(mode=0o600, exist_ok=True)
+        path.chmod(0o600)
+        path.write_text(json.dumps(asdict(self), indent=2))
 
     @classmethod
     def load(cls, home: Path) -> StackState | None:
@@ -56,6 +90,7 @@ class StackState:
         return cls(
             redis_url=raw["redis_url"], redis_embedded=raw["redis_embedded"],
             processes=[ProcessInfo(**p) for p in raw["processes"]], started_at=raw["started_at"],
+            internal_token=raw.get("internal_token", ""),
         )
 
     def urls(self) -> dict[str, str]:
@@ -94,6 +129,21 @@ def stop_process_group(pid: int, timeout: float = 10.0) -> None:
         os.killpg(pid, signal.SIGKILL)
     except ProcessLookupError:
         pass
+
+
+def stop_process(pid: int, timeout: float = 10.0) -> None:
+    try:
+        os.kill(pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and pid_alive(pid):
+        time.sleep(0.05)
+    if pid_alive(pid):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 def choose_ports(base_port: int | None) -> dict[str, int]:
@@ -158,27 +208,27 @@ def start_stack(
         raise StackError(f"a stack is already running from {home} (robogpt down first)")
     (home / "logs").mkdir(exist_ok=True)
     ports = choose_ports(base_port)
-    state = StackState(redis_url=redis_url or "", redis_embedded=redis_url is None)
+    state = StackState(redis_url=redis_url or "", redis_embedded=redis_url is None,
+                       internal_token=os.environ.get(INTERNAL_TOKEN_ENV) or secrets.token_urlsafe(24))
+    secret = {INTERNAL_TOKEN_ENV: state.internal_token}
     t0 = time.monotonic()
     try:
         if redis_url is None:
             redis = EmbeddedRedis(data_dir=home / "redis", appendonly=True).start()
             state.redis_url = redis.url
             assert redis.process is not None
-            state.processes.append(ProcessInfo("redis", redis.process.pid, redis.url, str(home / "redis" / "redis.log")))
+            state.processes.append(ProcessInfo("redis", redis.process.pid, redis.url, str(home / "redis" / "redis.log"),
+                                               argv=redis.command()))
         hosts = {"_bind": "127.0.0.1", **{s.name: "127.0.0.1" for s in SERVICES}}
         for spec in SERVICES:
-            env = {**os.environ, **service_env(spec, hosts=hosts, ports=ports, redis_url=state.redis_url),
+            env = {**service_env(spec, hosts=hosts, ports=ports, redis_url=state.redis_url), **secret,
                    **(extra_env or {})}
-            log_path = home / "logs" / f"{spec.name}.log"
-            with open(log_path, "ab") as log:
-                proc = subprocess.Popen(
-                    [sys.executable, "-m", "robogpt_shared.kit.serve", spec.name],
-                    stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
-                    start_new_session=True,
-                )
-            state.processes.append(ProcessInfo(spec.name, proc.pid, f"http://127.0.0.1:{ports[spec.name]}", str(log_path)))
-        state.save(home)
+            log_path = str(home / "logs" / f"{spec.name}.log")
+            argv = [sys.executable, "-m", "robogpt_shared.kit.serve", spec.name]
+            state.processes.append(ProcessInfo(spec.name, spawn(argv, env, log_path),
+                                               f"http://127.0.0.1:{ports[spec.name]}", log_path, argv=argv, env=env))
+        with locked(home):
+            state.save(home)
         pending = {p.name: p for p in state.processes if p.url.startswith("http")}
         deadline = time.monotonic() + timeout
         while pending:
@@ -195,32 +245,71 @@ def start_stack(
             if pending:
                 time.sleep(0.2)
         for i in range(workers):  # episode workers: started once the services they call are ready
-            env = {**os.environ, **worker_env(hosts=hosts, ports=ports, redis_url=state.redis_url), **(extra_env or {})}
-            log_path = home / "logs" / f"worker-{i}.log"
-            with open(log_path, "ab") as log:
-                proc = subprocess.Popen(
-                    [sys.executable, "-m", "robogpt_cli.main", "worker", "--consumer", f"local-{i}"],
-                    stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
-                    start_new_session=True,
-                )
-            state.processes.append(ProcessInfo(f"worker-{i}", proc.pid, "", str(log_path)))
-        state.save(home)
+            env = {**worker_env(hosts=hosts, ports=ports, redis_url=state.redis_url), **secret, **(extra_env or {})}
+            log_path = str(home / "logs" / f"worker-{i}.log")
+            argv = [sys.executable, "-m", "robogpt_cli.main", "worker", "--consumer", f"local-{i}"]
+            state.processes.append(ProcessInfo(f"worker-{i}", spawn(argv, env, log_path), "", log_path,
+                                               argv=argv, env=env))
+        with locked(home):
+            state.save(home)
     except BaseException:
         stop_stack(home, state)
         raise
     return state
 
 
+def start_supervisor(home: Path) -> int:
+    """Start the stack's supervisor (robogpt_cli.supervise) in the background and register it."""
+    log = str(home / "logs" / "supervisor.log")
+    pid = spawn([sys.executable, "-m", "robogpt_cli.supervise", str(home)], {}, log)
+    with locked(home):
+        state = StackState.load(home)
+        if state is None:
+            raise StackError(f"no stack in {home}")
+        state.processes.append(ProcessInfo("supervisor", pid, "", log))
+        state.save(home)
+    return pid
+
+
+def join_stack(home: Path, name: str, pid: int) -> StackState | None:
+    """Register a process started by hand (a `robogpt worker`) with the running stack, so that
+    `robogpt down` stops it too; the stack's state (URLs, Redis, token), or None without a stack."""
+    with locked(home):
+        state = StackState.load(home)
+        if state is None or not any(pid_alive(p.pid) for p in state.processes):
+            return None
+        state.processes.append(ProcessInfo(name, pid, "", ""))
+        state.save(home)
+    return state
+
+
 def stop_stack(home: Path, state: StackState | None = None) -> list[str]:
-    """Stop every process of the stack (services first, Redis last); returns the names stopped."""
-    state = state or StackState.load(home)
+    """Stop every process of the stack: its supervisor first (nothing is restarted after), then the
+    workers (they call the services), the services, Redis last; returns the names stopped."""
+    def current(given: StackState | None) -> StackState | None:
+        loaded = StackState.load(home)  # the file, when it is this stack's (the supervisor updates it)
+        return loaded if given is None or (loaded and loaded.started_at == given.started_at) else given
+
+    with locked(home):
+        state = current(state)
     if state is None:
         return []
     stopped = []
-    # workers first (they call the services), services next, Redis last
-    for info in sorted(state.processes, key=lambda p: (p.name == "redis", not p.name.startswith("worker"))):
+    supervisor = [p for p in state.processes if p.name == "supervisor"]
+    for info in supervisor:
         if pid_alive(info.pid):
             stop_process_group(info.pid)
             stopped.append(info.name)
-    (home / STATE_FILE).unlink(missing_ok=True)
+    with locked(home):  # what the supervisor restarted and the workers that joined since
+        state = current(state)
+        order = sorted((p for p in state.processes if p.name != "supervisor"),
+                       key=lambda p: (p.name == "redis", not p.name.startswith("worker")))
+        for info in order:
+            if pid_alive(info.pid):
+                if info.argv:
+                    stop_process_group(info.pid)
+                else:  # joined by hand: it runs in its user's session, so only the process itself
+                    stop_process(info.pid)
+                stopped.append(info.name)
+        (home / STATE_FILE).unlink(missing_ok=True)
     return stopped

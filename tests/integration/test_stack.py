@@ -76,7 +76,7 @@ def test_status_reports_each_service(stack: Stack):
     report = json.loads(result.stdout)
     assert result.returncode == 0 and report["all_ready"]
     assert set(report["services"]) == {"redis", "planner", "perception", "replan", "simulator", "orchestrator",
-                                       "worker-0"}
+                                       "worker-0", "supervisor"}
 
 
 def test_restart_keeps_episodes_and_down_leaves_no_process(tmp_path):

@@ -210,3 +210,10 @@ async def test_typed_client_roundtrip_and_error_mapping(redis_url, prefix):
         with pytest.raises(EpisodeNotFound):
             await client.get_episode("missing")
         await client.aclose()
+
+
+def test_a_last_event_id_that_is_no_stream_id_is_a_422_before_the_stream(client):
+    eid = client.post("/episodes", json={"instruction": "go", "task": TASK}).json()["episode_id"]
+    for bad in ("99999999999999999999-0", "1-18446744073709551616", "1-2-3", "x"):
+        r = client.get(f"/episodes/{eid}/events", headers={"Last-Event-ID": bad})
+        assert r.status_code == 422 and r.json()["error"]["code"] == "invalid_input", (bad, r.text)

@@ -163,3 +163,51 @@ async def test_events_stream_over_sse_until_the_episode_ends(env, redis_url):
             assert len([b for b in r.text.split("\n\n") if b.startswith("id:")]) == 3
             r = await http.get("/episodes/nope/events")
             assert r.status_code == 404 and r.json()["error"]["code"] == "episode_not_found"
+
+
+async def test_a_busy_workers_reclaimer_rescues_a_dead_workers_episode_at_once(env):
+    """Worker A is in a long episode; B died holding another. A's background reclaimer takes B's
+    episode over within claim_idle + claim_every, long before A's own episode ends."""
+    store, service, prefix = env
+    await ensure_group(store.redis, prefix)
+    orphan, _ = await service.create(REQ, None)
+    await store.redis.xreadgroup(WORKER_GROUP, "dead", {queue_key(prefix): ">"}, count=1)  # B took it, then died
+    long_one, _ = await service.create(REQ, None)
+    busy = Worker(store, SlowRunner(steps=60, delay=0.1),
+                  WorkerConfig(consumer="busy", claim_idle_ms=600, claim_every_s=0.2, heartbeat_s=0.1, block_ms=100))
+    stop = asyncio.Event()
+    task = asyncio.create_task(busy.run_forever(stop))
+    t0 = time.monotonic()
+    try:
+        while (await store.get(orphan.episode_id)).worker != "busy":
+            assert time.monotonic() - t0 < 3, "the orphan waited for the busy worker's own episode"
+            await asyncio.sleep(0.05)
+        assert (await store.get(long_one.episode_id)).status is EpisodeStatus.RUNNING  # still on its own
+        while (await store.get(long_one.episode_id)).status is not EpisodeStatus.SUCCEEDED:
+            assert time.monotonic() - t0 < 20
+            await asyncio.sleep(0.1)
+    finally:
+        stop.set()
+        await asyncio.wait_for(task, 20)
+    assert (await store.get(orphan.episode_id)).status is EpisodeStatus.SUCCEEDED
+    assert await pending(store) == 0
+
+
+async def test_event_streams_expire_and_the_queue_keeps_only_what_is_pending_or_recent(env):
+    store, service, prefix = env
+    from robogpt_orchestrator.events import events_key
+    from robogpt_orchestrator.queue import trim_queue
+
+    await ensure_group(store.redis, prefix)
+    done, _ = await service.create(REQ, None)
+    await Worker(store, SlowRunner(steps=2, delay=0), WorkerConfig(consumer="w", block_ms=50)).run_once()
+    ttl = await store.redis.ttl(events_key(prefix, done.episode_id))
+    assert 0 < ttl <= store.ttl_s
+    waiting, _ = await service.create(REQ, None)
+    await store.redis.xreadgroup(WORKER_GROUP, "holder", {queue_key(prefix): ">"}, count=1)  # pending
+    assert await store.redis.xlen(queue_key(prefix)) == 2
+    assert await trim_queue(store.redis, prefix, keep_ms=3_600_000) == 0  # all recent: kept
+    await asyncio.sleep(0.01)
+    assert await trim_queue(store.redis, prefix, keep_ms=0) == 1  # the acked one goes, the pending stays
+    entries = await store.redis.xrange(queue_key(prefix))
+    assert [e[1][b"episode_id"].decode() for e in entries] == [waiting.episode_id]

@@ -165,3 +165,75 @@ def test_an_error_code_belongs_to_one_class():
     with pytest.raises(TypeError, match="taken by"):
         class AnotherTeapot(InvalidInput):
             code = "test_teapot"
+
+
+def test_redis_unreachable_is_a_503_with_retry_after_not_a_500():
+    import redis.asyncio as aioredis
+    from redis.exceptions import TimeoutError as RedisTimeout
+
+    from robogpt_shared.redis_server import free_port
+
+    router = APIRouter()
+    dead = aioredis.Redis.from_url(f"redis://127.0.0.1:{free_port()}/0", socket_connect_timeout=0.2)
+
+    @router.get("/thing")
+    async def thing() -> dict:
+        return {"n": await dead.get("k")}
+
+    @router.get("/slow")
+    async def slow() -> dict:
+        raise RedisTimeout("Timeout reading from socket")
+
+    app = create_service_app(name="test", version="0", settings=ServiceSettings(), routers=[router])
+    with TestClient(app, raise_server_exceptions=False) as c:
+        for url in ("/thing", "/slow"):
+            r = c.get(url)
+            assert r.status_code == 503 and r.json()["error"]["code"] == "unavailable", r.text
+            assert r.headers["Retry-After"] == "1"
+
+
+def test_an_error_can_say_when_to_retry():
+    from robogpt_shared.kit.errors import Unavailable
+
+    router = APIRouter()
+
+    @router.get("/full")
+    async def full() -> dict:
+        raise Unavailable("full", retry_after=42.2)
+
+    app = create_service_app(name="test", version="0", settings=ServiceSettings(), routers=[router])
+    with TestClient(app) as c:
+        r = c.get("/full")
+        assert (r.status_code, r.headers["Retry-After"]) == (503, "42")
+        assert c.get("/livez").headers.get("Retry-After") is None
+
+
+def test_an_internal_service_with_a_token_answers_only_those_who_carry_it(monkeypatch):
+    from robogpt_shared.clients.planner import PlannerClient
+    from robogpt_shared.kit.settings import INTERNAL_TOKEN_ENV, INTERNAL_TOKEN_HEADER
+
+    monkeypatch.setenv(INTERNAL_TOKEN_ENV, "s" * 24)
+    settings = ServiceSettings()
+    assert settings.internal_token == "s" * 24
+    router = APIRouter()
+
+    @router.get("/secret")
+    async def secret() -> dict:
+        return {"ok": True}
+
+    inside = create_service_app(name="test", version="0", settings=settings, routers=[router])
+    public = create_service_app(name="pub", version="0", settings=settings, routers=[router], internal=False)
+    with TestClient(inside) as c:
+        r = c.get("/secret")
+        assert (r.status_code, r.json()["error"]["code"]) == (401, "unauthorized")
+        assert c.get("/secret", headers={INTERNAL_TOKEN_HEADER: "wrong"}).status_code == 401
+        assert c.get("/secret", headers={INTERNAL_TOKEN_HEADER: "s" * 24}).json() == {"ok": True}
+        for open_path in ("/livez", "/readyz", "/metrics", "/openapi.json"):
+            assert c.get(open_path).status_code == 200, open_path
+    with TestClient(public) as c:
+        assert c.get("/secret").json() == {"ok": True}
+    # the typed clients send the stack's token by themselves
+    client = PlannerClient("http://x")
+    assert client._http.headers[INTERNAL_TOKEN_HEADER] == "s" * 24
+    monkeypatch.setenv(INTERNAL_TOKEN_ENV, "")
+    assert ServiceSettings().internal_token is None

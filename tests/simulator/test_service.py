@@ -26,7 +26,7 @@ TRAJ = "valid_seen/pick_two_obj_and_place-KeyChain-None-Sofa-202/trial_T20190908
 
 @pytest.fixture(scope="module")
 def client():
-    with TestClient(create_app(SimulatorSettings(max_episodes=4))) as c:
+    with TestClient(create_app(SimulatorSettings())) as c:
         yield c
 
 
@@ -99,11 +99,34 @@ def test_oversized_mask_is_rejected(client):
     assert r.status_code == 413 and r.json()["error"]["code"] == "mask_too_large"
 
 
-def test_episodes_are_evicted_lru_and_deleted(client):
-    ids = [_reset(client, traj_data=make_traj())["episode_id"] for _ in range(5)]
-    assert client.get(f"/episodes/{ids[0]}/state").status_code == 404  # max_episodes=4
-    assert client.delete(f"/episodes/{ids[-1]}").status_code == 204
-    assert client.delete(f"/episodes/{ids[-1]}").status_code == 404
+def test_a_live_episode_is_never_evicted_and_a_dead_ones_lease_runs_out(monkeypatch):
+    import robogpt_simulator.main as sim_main
+
+    now = [1000.0]
+    settings = SimulatorSettings(max_episodes=4, lease_s=60)
+    service = build_service(settings)
+    service._clock = lambda: now[0]
+    monkeypatch.setattr(sim_main, "build_service", lambda _: service)
+    with TestClient(create_app(settings)) as client:
+        ids = [_reset(client, traj_data=make_traj())["episode_id"] for _ in range(4)]
+        for _ in range(3):  # a flood from outside: refused, nobody's episode dropped
+            r = client.post("/episodes", json={"render": False, "traj_data": make_traj()})
+            assert (r.status_code, r.json()["error"]["code"]) == (503, "at_capacity")
+            assert int(r.headers["Retry-After"]) == 60
+        now[0] += 59
+        for eid in ids[1:]:  # three workers step theirs, renewing their leases; the first is silent
+            assert client.get(f"/episodes/{eid}/state").status_code == 200
+        assert int(client.post("/episodes", json={"render": False, "traj_data": make_traj()})
+                   .headers["Retry-After"]) == 1
+        now[0] += 2  # the silent one's lease ran out: its slot is free, the others live on
+        fresh = _reset(client, traj_data=make_traj())["episode_id"]
+        assert client.get(f"/episodes/{ids[0]}/state").status_code == 404
+        for eid in [*ids[1:], fresh]:
+            assert client.get(f"/episodes/{eid}/state").status_code == 200
+        assert service.live == 4
+        assert client.delete(f"/episodes/{fresh}").status_code == 204
+        assert client.delete(f"/episodes/{fresh}").status_code == 404
+        assert service.live == 3
 
 
 def test_trajectory_listing(client):

@@ -167,3 +167,30 @@ def test_static_files(client):
         assert r.status_code == 200 and r.headers["content-type"].startswith(kind) and len(r.content) > 200
     r = client.get("/static/..%2Fmain.py")
     assert r.status_code == 404 and r.json()["error"]["code"] in ("unknown_static_file", "not_found")
+
+
+BAD_LINES = [
+    b"{not json",
+    b"[1, 2]",
+    b'{"key": "m", "ablation": "full", "metrics": {"success": "maybe", "steps": -3}}',
+    b'{"key": "r", "ablation": "full", "replans": "many", "status": 7}',
+    b'{"key": "s", "ablation": "full", "steps": [[1, 2]], "task": {"kind": "alfred", "file": 3}}',
+    b'{"key": ["k"], "ablation": {"a": 1}, "failure": {"code": 1}, "options": "x", "steps": "abc"}',
+    b"\xff\xfe not utf-8 \xff",
+    b'{"key": "n", "ablation": "full", "metrics": {"success": true, "goal_conditions_met": 1, '
+    b'"goal_conditions_total": 1, "steps": NaN, "expert_steps": 5}}',
+]
+
+
+def test_malformed_lines_of_results_jsonl_never_break_the_evaluation_pages(client, eval_root):
+    results = eval_root / "run1" / "results.jsonl"
+    results.write_bytes(results.read_bytes() + b"\n".join(BAD_LINES) + b"\n")
+    for url in ("/evaluations", "/evaluations/run1", "/evaluations/run1/view", "/"):
+        r = client.get(url)
+        assert r.status_code == 200, (url, r.text[:300])
+    detail = client.get("/evaluations/run1").json()
+    assert [r["index"] for r in detail["rows"]][:3] == [0, 1, 2]  # the good rows are all there
+    for index in range(3, 3 + len(BAD_LINES)):
+        for tail in ("view", "replay", "frames/0", "frames/0/rgb.png"):
+            r = client.get(f"/evaluations/run1/episodes/{index}/{tail}")
+            assert r.status_code < 500, (index, tail, r.status_code, r.text[:300])

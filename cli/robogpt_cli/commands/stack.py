@@ -12,7 +12,17 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from robogpt_cli.launcher import StackError, StackState, pid_alive, readiness, start_stack, state_dir, stop_stack
+from robogpt_cli.launcher import (
+    StackError,
+    StackState,
+    pid_alive,
+    readiness,
+    start_stack,
+    start_supervisor,
+    state_dir,
+    stop_stack,
+)
+from robogpt_cli.supervise import supervise
 
 console = Console(stderr=True)
 
@@ -41,8 +51,11 @@ def up(
     console.print(f"[bold green]all ready in {elapsed:.1f}s[/]  (state: {home})")
     print(json.dumps({"ready_s": round(elapsed, 2), "urls": state.urls(), "redis_url": state.redis_url}))
     if detach:
+        pid = start_supervisor(home)
+        console.print(f"supervisor pid {pid} restarts what exits (Redis on its port, workers and services "
+                      "with backoff); `robogpt down` stops it all")
         return
-    console.print("Ctrl-C stops the stack.")
+    console.print("Ctrl-C stops the stack; a process that exits is started again.")
     stop = {"now": False}
 
     def _stop(*_: object) -> None:
@@ -51,12 +64,8 @@ def up(
     signal.signal(signal.SIGINT, _stop)
     signal.signal(signal.SIGTERM, _stop)
     try:
-        while not stop["now"]:
-            dead = [p.name for p in state.processes if not pid_alive(p.pid)]
-            if dead:
-                console.print(f"[red]exited:[/] {', '.join(dead)} — stopping the stack")
-                break
-            time.sleep(0.5)
+        supervise(home, lambda: stop["now"],
+                  on_restart=lambda name, pid: console.print(f"[yellow]restarted[/] {name} (pid {pid})"))
     finally:
         stopped = stop_stack(home, state)
         console.print(f"stopped {len(stopped)} processes")

@@ -9,6 +9,8 @@ import json
 
 from fastapi import APIRouter, Header, Path, Query, Response
 from fastapi.responses import StreamingResponse
+from redis.exceptions import ConnectionError as RedisConnectionError
+from redis.exceptions import TimeoutError as RedisTimeoutError
 
 from robogpt_shared.contracts.orchestrator import (
     CreateEpisodeRequest,
@@ -16,6 +18,7 @@ from robogpt_shared.contracts.orchestrator import (
     EpisodeListResponse,
     EpisodeResponse,
 )
+from robogpt_shared.kit.errors import InvalidInput
 from robogpt_orchestrator.service import EpisodeService
 
 FINISHED = {"succeeded", "failed", "cancelled"}
@@ -53,23 +56,30 @@ def build_router(service: EpisodeService) -> APIRouter:
     )
     async def episode_events(
         episode_id: EpisodeId,
-        last_event_id: Annotated[str | None, Header(pattern=r"^\d+-\d+$")] = None,
+        last_event_id: Annotated[str | None, Header(pattern=r"^\d{1,20}-\d{1,20}$")] = None,
     ) -> StreamingResponse:
         """Progress as server-sent events (`status`, `step`, ...); ends when the episode ends."""
+        if last_event_id and any(int(part) >= 2**64 for part in last_event_id.split("-")):
+            raise InvalidInput("Last-Event-ID is not a stream id (two numbers below 2**64)",
+                               detail={"last_event_id": last_event_id})
         await service.get(episode_id)  # 404 before the stream starts
 
         async def stream():
             yield ": stream of episode progress\n\n"
-            async for item in service.events(episode_id, after=last_event_id or "0-0"):
-                if item is None:
-                    yield ": keep-alive\n\n"
-                    if (await service.get(episode_id)).status.finished:
+            try:
+                async for item in service.events(episode_id, after=last_event_id or "0-0"):
+                    if item is None:
+                        yield ": keep-alive\n\n"
+                        if (await service.get(episode_id)).status.finished:
+                            return
+                        continue
+                    event_id, kind, data = item
+                    yield f"id: {event_id}\nevent: {kind}\ndata: {json.dumps(data)}\n\n"
+                    if kind == "status" and data.get("status") in FINISHED:
                         return
-                    continue
-                event_id, kind, data = item
-                yield f"id: {event_id}\nevent: {kind}\ndata: {json.dumps(data)}\n\n"
-                if kind == "status" and data.get("status") in FINISHED:
-                    return
+            except (RedisConnectionError, RedisTimeoutError):  # the stream ends cleanly; the client
+                # reconnects with Last-Event-ID after `retry` ms and misses nothing
+                yield "retry: 2000\nevent: unavailable\ndata: {\"code\": \"unavailable\"}\n\n"
 
         return StreamingResponse(stream(), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})

@@ -1,4 +1,7 @@
-"""Progress events of an episode: a capped Redis Stream per episode, read by the SSE route."""
+"""Progress events of an episode: a capped Redis Stream per episode, read by the SSE route.
+
+Every event refreshes the stream's expiry to `ttl_s` (the episode record's own retention,
+ORCHESTRATOR_EPISODE_TTL_S), so a stream lives that long after the episode's last event."""
 
 from __future__ import annotations
 
@@ -15,10 +18,13 @@ def events_key(prefix: str, episode_id: str) -> str:
     return f"{prefix}:episode:{episode_id}:events"
 
 
-async def publish(redis: aioredis.Redis, prefix: str, episode_id: str, kind: str, data: dict[str, Any]) -> str:
+async def publish(redis: aioredis.Redis, prefix: str, episode_id: str, kind: str, data: dict[str, Any], *,
+                  ttl_s: int) -> str:
     key = events_key(prefix, episode_id)
-    event_id = await redis.xadd(key, {"kind": kind, "data": json.dumps(data, default=str)},
-                                maxlen=MAX_EVENTS, approximate=True)
+    async with redis.pipeline(transaction=True) as pipe:
+        pipe.xadd(key, {"kind": kind, "data": json.dumps(data, default=str)}, maxlen=MAX_EVENTS, approximate=True)
+        pipe.expire(key, ttl_s)
+        event_id, _ = await pipe.execute()
     return event_id.decode() if isinstance(event_id, bytes) else event_id
 
 

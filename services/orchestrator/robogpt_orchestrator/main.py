@@ -100,6 +100,7 @@ def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator
         name="orchestrator",
         version=__version__,
         settings=settings,
+        internal=False,  # the public API: its own ORCHESTRATOR_API_TOKEN (require_token)
         routers=[build_router(service), viewer],
         readiness=checks,
         shutdown=shutdown,

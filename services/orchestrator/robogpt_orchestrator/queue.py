@@ -19,3 +19,17 @@ async def ensure_group(redis: aioredis.Redis, prefix: str) -> None:
     except ResponseError as exc:
         if "BUSYGROUP" not in str(exc):
             raise
+
+
+async def trim_queue(redis: aioredis.Redis, prefix: str, *, keep_ms: int) -> int:
+    """Drops the entries that are both acknowledged and older than `keep_ms` (XTRIM MINID below the
+    oldest pending entry and the recent window); how many went."""
+    import time
+
+    key = queue_key(prefix)
+    floor = int(time.time() * 1000) - keep_ms
+    pending = await redis.xpending(key, WORKER_GROUP)
+    if pending and pending.get("pending"):
+        oldest = pending["min"].decode() if isinstance(pending["min"], bytes) else pending["min"]
+        floor = min(floor, int(oldest.split("-")[0]))
+    return await redis.xtrim(key, minid=f"{floor}-0", approximate=False)

@@ -110,7 +110,8 @@ class EpisodeService:
             return state
 
         state = await self.store.update(episode_id, mark)
-        await publish(self.redis, self.store.prefix, episode_id, "status", {"status": "cancelled"})
+        await publish(self.redis, self.store.prefix, episode_id, "status", {"status": "cancelled"},
+                      ttl_s=self.store.ttl_s)
         return episode_response(state)
 
     def events(self, episode_id: str, *, after: str = "0-0", block_ms: int = 1000):

@@ -17,6 +17,7 @@ import asyncio
 import logging
 import os
 import socket
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -29,7 +30,7 @@ from robogpt_shared.contracts.episode import EpisodeFailure, EpisodeNotFound, Ep
 from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.store import EpisodeStore
 from robogpt_orchestrator.events import publish
-from robogpt_orchestrator.queue import WORKER_GROUP, ensure_group, queue_key
+from robogpt_orchestrator.queue import WORKER_GROUP, ensure_group, queue_key, trim_queue
 
 log = logging.getLogger("robogpt.worker")
 
@@ -66,7 +67,7 @@ class RunContext:
         await self.event("step", record.model_dump(mode="json"))
 
     async def event(self, kind: str, data: dict[str, Any]) -> None:
-        await publish(self.redis, self.store.prefix, self.episode_id, kind, data)
+        await publish(self.redis, self.store.prefix, self.episode_id, kind, data, ttl_s=self.store.ttl_s)
 
     async def check_cancelled(self) -> None:
         state = await self.store.get(self.episode_id)
@@ -84,10 +85,16 @@ class EpisodeRunner(Protocol):
 
 @dataclass
 class WorkerConfig:
+    """`claim_idle_ms`: an entry whose worker has not claimed it (heartbeat) for this long is taken
+    over; `claim_every_s`: how often the background reclaimer looks, busy or not; `keep_ms`: how
+    long acknowledged queue entries are kept before they are trimmed."""
+
     consumer: str = ""
-    claim_idle_ms: int = 30_000
-    heartbeat_s: float = 5.0
+    claim_idle_ms: int = 10_000
+    heartbeat_s: float = 2.0
     block_ms: int = 1000
+    claim_every_s: float = 2.0
+    keep_ms: int = 3_600_000
 
     def __post_init__(self) -> None:
         self.consumer = self.consumer or f"{socket.gethostname()}-{os.getpid()}"
@@ -105,10 +112,39 @@ class Worker:
         self.processed = 0
 
     async def run_forever(self, stop: asyncio.Event) -> None:
+        """Reads the queue; beside it, a reclaimer takes over a dead worker's episode within about
+        claim_idle_ms + claim_every_s, even while this worker is busy with its own."""
         await ensure_group(self.redis, self.store.prefix)
         log.info("worker started", extra={"fields": {"consumer": self.config.consumer}})
-        while not stop.is_set():
-            await self.run_once()
+        reclaimer = asyncio.create_task(self._reclaim_forever(stop))
+        try:
+            while not stop.is_set():
+                if reclaimer.done():
+                    reclaimer.result()  # Redis went away: surface it to the caller, which waits and resumes
+                entry = await self._read()
+                if entry is not None:
+                    await self._process(*entry)
+        finally:
+            reclaimer.cancel()
+            await asyncio.gather(reclaimer, return_exceptions=True)
+
+    async def _reclaim_forever(self, stop: asyncio.Event) -> None:
+        running: set[asyncio.Task] = set()
+        last_trim = 0.0
+        try:
+            while not stop.is_set():
+                entry = await self._reclaim()
+                if entry is not None:
+                    task = asyncio.create_task(self._process(*entry))
+                    running.add(task)
+                    task.add_done_callback(running.discard)
+                    continue
+                if time.monotonic() - last_trim > 60:
+                    last_trim = time.monotonic()
+                    await trim_queue(self.redis, self.store.prefix, keep_ms=self.config.keep_ms)
+                await asyncio.sleep(self.config.claim_every_s)
+        finally:
+            await asyncio.gather(*running, return_exceptions=True)
 
     async def run_once(self) -> bool:
         """Process one entry (a reclaimed one first); False if none came within `block_ms`."""

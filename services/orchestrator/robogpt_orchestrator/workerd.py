@@ -29,8 +29,8 @@ def build_runner(settings: OrchestratorSettings) -> tuple[AgentRunner, Downstrea
     return AgentRunner(downstream_for, data_dirs=list(settings.data_dirs)), downstream
 
 
-async def run_worker(stop: asyncio.Event, *, consumer: str = "", claim_idle_ms: int = 30_000,
-                     heartbeat_s: float = 5.0, settings: OrchestratorSettings | None = None,
+async def run_worker(stop: asyncio.Event, *, consumer: str = "", claim_idle_ms: int = 10_000,
+                     heartbeat_s: float = 2.0, settings: OrchestratorSettings | None = None,
                      runner=None) -> None:
     settings = settings or OrchestratorSettings()
     redis = aioredis.Redis.from_url(settings.redis_url)

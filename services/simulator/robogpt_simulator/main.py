@@ -15,7 +15,7 @@ from robogpt_simulator.settings import SimulatorSettings
 
 def build_service(settings: SimulatorSettings) -> SimulatorService:
     return SimulatorService(simulator_factory(settings), trajectories_dir=settings.trajectories_dir,
-                            max_episodes=settings.max_episodes)
+                            max_episodes=settings.max_episodes, lease_s=settings.lease_s)
 
 
 def create_app(settings: SimulatorSettings | None = None) -> FastAPI:

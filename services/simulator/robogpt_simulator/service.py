@@ -1,14 +1,23 @@
-"""The simulator service: many live episodes, each one simulator instance (no FastAPI here)."""
+"""The simulator service: many live episodes, each one simulator instance (no FastAPI here).
+
+An episode is held under a lease of `lease_s` seconds that every call on it renews (reset, step,
+state, goal, topdown). At `max_episodes` a reset first drops the episodes whose lease ran out (a
+dead worker's); if every slot is still leased it is refused with `at_capacity` (503, Retry-After:
+when the first lease runs out). A live, leased episode is never evicted.
+"""
 
 from __future__ import annotations
 
+import math
 import threading
+import time
 import uuid
-from collections import OrderedDict
 from collections.abc import Callable
+from dataclasses import dataclass, field
 
 from robogpt_shared.contracts.simulator import (
     Action,
+    AtCapacity,
     EpisodeNotFound,
     GoalResponse,
     ResetRequest,
@@ -22,31 +31,67 @@ from robogpt_simulator.backends.base import Simulator
 from robogpt_simulator.dataset import load_split
 
 
+@dataclass
+class _Live:
+    sim: Simulator
+    expires: float
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+
 class SimulatorService:
-    def __init__(self, factory: Callable[[str], Simulator], *, trajectories_dir: str, max_episodes: int = 64) -> None:
+    def __init__(self, factory: Callable[[str], Simulator], *, trajectories_dir: str, max_episodes: int = 64,
+                 lease_s: float = 300.0, clock: Callable[[], float] = time.monotonic) -> None:
         self._factory = factory
         self.trajectories_dir = trajectories_dir
         self.max_episodes = max_episodes
-        self._episodes: OrderedDict[str, tuple[Simulator, threading.Lock]] = OrderedDict()
+        self.lease_s = lease_s
+        self._clock = clock
+        self._episodes: dict[str, _Live] = {}
         self._lock = threading.Lock()
 
     def _get(self, episode_id: str) -> tuple[Simulator, threading.Lock]:
         with self._lock:
-            entry = self._episodes.get(episode_id)
-            if entry is None:
+            live = self._episodes.get(episode_id)
+            if live is None or live.expires <= self._clock():
                 raise EpisodeNotFound(f"no live episode {episode_id!r}", detail={"episode_id": episode_id})
-            self._episodes.move_to_end(episode_id)
-            return entry
+            live.expires = self._clock() + self.lease_s
+            return live.sim, live.lock
+
+    def _expired(self) -> list[Simulator]:
+        """Drops the episodes whose lease ran out (under self._lock); returns them to close."""
+        now = self._clock()
+        gone = [eid for eid, live in self._episodes.items() if live.expires <= now]
+        return [self._episodes.pop(eid).sim for eid in gone]
+
+    def _admit(self) -> list[Simulator]:
+        """Makes room for one more episode or raises AtCapacity (under self._lock)."""
+        expired = self._expired() if len(self._episodes) >= self.max_episodes else []
+        if len(self._episodes) >= self.max_episodes:
+            wait = min(live.expires for live in self._episodes.values()) - self._clock()
+            for sim in expired:
+                sim.close()
+            raise AtCapacity(f"all {self.max_episodes} episode slots are held by live episodes",
+                             detail={"max_episodes": self.max_episodes, "lease_s": self.lease_s},
+                             retry_after=math.ceil(max(wait, 1.0)))
+        return expired
 
     def reset(self, request: ResetRequest) -> ResetResponse:
+        with self._lock:
+            expired = self._admit()
+        for old in expired:
+            old.close()
         episode_id = uuid.uuid4().hex
         sim = self._factory(episode_id)
         obs = sim.reset(seed=request.seed, options=request)  # raises before anything is stored
         with self._lock:
-            self._episodes[episode_id] = (sim, threading.Lock())
-            while len(self._episodes) > self.max_episodes:
-                _, (old, _) = self._episodes.popitem(last=False)
-                old.close()
+            try:
+                expired = self._admit()  # a concurrent reset may have taken the slot meanwhile
+            except AtCapacity:
+                sim.close()
+                raise
+            self._episodes[episode_id] = _Live(sim, self._clock() + self.lease_s)
+        for old in expired:
+            old.close()
         info = sim.info
         return ResetResponse(episode_id=episode_id, scene=info.scene, goal=info.goal, goal_text=info.goal_text,
                              expert_path_length=info.expert_path_length, observation=obs)
@@ -77,10 +122,15 @@ class SimulatorService:
 
     def close(self, episode_id: str) -> None:
         with self._lock:
-            entry = self._episodes.pop(episode_id, None)
-        if entry is None:
+            live = self._episodes.pop(episode_id, None)
+        if live is None:
             raise EpisodeNotFound(f"no live episode {episode_id!r}", detail={"episode_id": episode_id})
-        entry[0].close()
+        live.sim.close()
+
+    @property
+    def live(self) -> int:
+        with self._lock:
+            return sum(1 for live in self._episodes.values() if live.expires > self._clock())
 
     def trajectories(self, split: str) -> TrajectoryListResponse:
         return TrajectoryListResponse(split=split, ids=sorted(load_split(split, self.trajectories_dir)))

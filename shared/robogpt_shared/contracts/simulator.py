@@ -16,7 +16,7 @@ from pydantic import Field
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.episode import EpisodeNotFound  # noqa: F401 - one class for the one code
 from robogpt_shared.geometry import Pose
-from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound, PayloadTooLarge
+from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound, PayloadTooLarge, Unavailable
 
 NAV_ACTIONS = ("MoveAhead", "RotateLeft", "RotateRight", "LookUp", "LookDown")
 INTERACT_ACTIONS = (
@@ -68,6 +68,12 @@ class EpisodeNotStarted(Conflict):
 
 class EpisodeOver(Conflict):
     code = "episode_over"
+
+
+class AtCapacity(Unavailable):
+    """Every episode slot holds a live, leased episode: none is evicted; retry after Retry-After."""
+
+    code = "at_capacity"
 
 
 # ---- actions and observations --------------------------------------------------------------------

@@ -7,6 +7,7 @@ and its readiness checks, then calls `create_service_app(...)`.
 from __future__ import annotations
 
 import logging
+import secrets
 import time
 import uuid
 from collections.abc import Awaitable, Callable, Sequence
@@ -20,6 +21,9 @@ from prometheus_client import CONTENT_TYPE_LATEST, CollectorRegistry, Counter, H
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from redis.exceptions import ConnectionError as RedisConnectionError
+from redis.exceptions import TimeoutError as RedisTimeoutError
+
 from robogpt_shared.kit.errors import (
     BadRequest,
     MalformedJSON,
@@ -27,19 +31,31 @@ from robogpt_shared.kit.errors import (
     NotFound,
     PayloadTooLarge,
     ServiceError,
+    Unauthorized,
+    Unavailable,
     UnsupportedMediaType,
 )
 from robogpt_shared.kit.health import ReadinessCheck, StartupTask, run_checks
 from robogpt_shared.kit.logging import configure_logging, request_id_var
-from robogpt_shared.kit.settings import ServiceSettings
+from robogpt_shared.kit.settings import INTERNAL_TOKEN_HEADER, ServiceSettings
 
 REQUEST_ID_HEADER = "X-Request-ID"
 HEALTH_PATHS = frozenset({"/livez", "/readyz", "/metrics"})
+OPEN_PATHS = HEALTH_PATHS | {"/openapi.json", "/docs", "/redoc"}
 log = logging.getLogger("robogpt.kit")
 
 
 def _error_response(exc: ServiceError) -> JSONResponse:
-    return JSONResponse(exc.envelope(request_id_var.get()), status_code=exc.status)
+    headers = {"Retry-After": str(exc.retry_after)} if exc.retry_after else None
+    return JSONResponse(exc.envelope(request_id_var.get()), status_code=exc.status, headers=headers)
+
+
+def _known(exc: Exception) -> ServiceError | None:
+    """An exception from outside our code that has a meaning for the caller: Redis unreachable is a
+    503 that will pass, not a bug."""
+    if isinstance(exc, RedisConnectionError | RedisTimeoutError):
+        return Unavailable("redis is unreachable; retry shortly", detail={"type": type(exc).__name__})
+    return None
 
 
 class _BodyLimit:
@@ -116,7 +132,10 @@ def create_service_app(
     startup: Callable[[], Awaitable[None]] | None = None,
     shutdown: Callable[[], Awaitable[None]] | None = None,
     description: str = "",
+    internal: bool = True,
 ) -> FastAPI:
+    """`internal`: a service only the stack calls (all but the orchestrator); with
+    `settings.internal_token` set, it answers only requests carrying that token."""
     configure_logging(name, settings.log_level)
     startup_task = StartupTask(f"{name}-startup", startup) if startup else None
     checks = list(readiness) + ([startup_task.as_check()] if startup_task else [])
@@ -147,6 +166,7 @@ def create_service_app(
     app.state.metrics_registry = registry  # services add their own collectors here
 
     app.add_middleware(_BodyLimit, limit=settings.max_body_bytes)  # inside the request context below
+    expected = settings.internal_token.encode() if internal and settings.internal_token else None
 
     @app.middleware("http")
     async def request_context(request: Request, call_next: Callable[[Request], Awaitable[Response]]) -> Response:
@@ -155,10 +175,16 @@ def create_service_app(
         start = time.perf_counter()
         try:
             try:
-                response = await call_next(request)
-            except Exception:  # an unhandled bug: still the envelope, with this request's id
-                log.exception("unhandled error")
-                response = _error_response(ServiceError("internal error"))
+                if expected is not None and request.url.path not in OPEN_PATHS and not secrets.compare_digest(
+                        request.headers.get(INTERNAL_TOKEN_HEADER, "").encode(), expected):
+                    response = _error_response(Unauthorized(f"an internal service: send {INTERNAL_TOKEN_HEADER}"))
+                else:
+                    response = await call_next(request)
+            except Exception as exc:  # an unhandled bug: still the envelope, with this request's id
+                known = _known(exc)
+                if known is None:
+                    log.exception("unhandled error")
+                response = _error_response(known or ServiceError("internal error"))
             elapsed = time.perf_counter() - start
             route = _route_template(request)
             response.headers[REQUEST_ID_HEADER] = rid
@@ -205,6 +231,10 @@ def create_service_app(
 
     @app.exception_handler(Exception)
     async def on_unexpected(_: Request, exc: Exception) -> JSONResponse:
+        known = _known(exc)
+        if known is not None:
+            log.warning("dependency down", extra={"fields": {"code": known.code, "type": type(exc).__name__}})
+            return _error_response(known)
         log.exception("unhandled error")
         return _error_response(ServiceError("internal error", detail={"type": type(exc).__name__}))
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import os
 from typing import Any, TypeVar
 
 import httpx
@@ -16,6 +17,7 @@ from pydantic import BaseModel, ValidationError
 
 from robogpt_shared.kit.errors import ServiceError, Timeout, Unavailable, UpstreamError, error_class_for
 from robogpt_shared.kit.logging import request_id_var
+from robogpt_shared.kit.settings import INTERNAL_TOKEN_ENV, INTERNAL_TOKEN_HEADER
 
 T = TypeVar("T", bound=BaseModel)
 RETRY_STATUSES = frozenset({502, 503, 504})
@@ -38,9 +40,11 @@ class ServiceClient:
         self.base_url = base_url.rstrip("/")
         self.retries = retries
         self.backoff = backoff
-        self._http = httpx.AsyncClient(
-            base_url=self.base_url, timeout=timeout, transport=transport, headers=headers or {}
-        )
+        headers = dict(headers or {})
+        token = os.environ.get(INTERNAL_TOKEN_ENV)
+        if token:  # the stack's shared secret: internal services ask for it (the orchestrator ignores it)
+            headers.setdefault(INTERNAL_TOKEN_HEADER, token)
+        self._http = httpx.AsyncClient(base_url=self.base_url, timeout=timeout, transport=transport, headers=headers)
 
     async def __aenter__(self) -> ServiceClient:
         return self

@@ -17,13 +17,17 @@ class ServiceError(Exception):
 
     code: ClassVar[str] = "internal_error"
     status: ClassVar[int] = 500
+    retry_after: int | None = None  # seconds; sent as Retry-After (a 503 that will pass)
 
-    def __init__(self, message: str, *, detail: Any = None, code: str | None = None) -> None:
+    def __init__(self, message: str, *, detail: Any = None, code: str | None = None,
+                 retry_after: int | None = None) -> None:
         super().__init__(message)
         self.message = message
         self.detail = detail
         if code is not None:
             self.code = code  # an instance may narrow its class's code
+        if retry_after is not None:
+            self.retry_after = max(1, int(retry_after))
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -115,6 +119,7 @@ class Unavailable(ServiceError):
 
     code = "unavailable"
     status = 503
+    retry_after = 1
 
 
 class Timeout(ServiceError):

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
 from robogpt_shared.contracts.episode import EpisodeMetrics, EpisodeState, EpisodeStatus, ReplanRecord, StepRecord
 from robogpt_shared.contracts.viewer import (
     EvaluationEpisode,
@@ -63,6 +65,48 @@ class EpisodeSource:
                              task=s.task, options=s.options, plan=[p.text for p in s.plan], step_index=s.step_index,
                              steps_taken=s.steps_taken, failed_actions=s.failed_actions, replans=s.replans,
                              metrics=s.metrics, failure=s.failure, live=not s.status.finished)
+
+
+class _Loose(BaseModel):
+    model_config = ConfigDict(extra="allow")
+
+
+class _LineTask(_Loose):
+    kind: str = "alfred"
+    file: str | None = None
+    trajectory: str | None = None
+
+
+class _LineOptions(_Loose):
+    seed: int = 0
+
+
+class ResultLine(_Loose):
+    """The fields of a results.jsonl line the viewer reads, with their types. A line that does not
+    validate (hand-edited, truncated, from another tool) is shown as unreadable, never as a 500."""
+
+    key: str
+    ablation: str
+    status: str | None = None
+    failure: str | None = None
+    instruction: str | None = None
+    metrics: EpisodeMetrics | None = None
+    replans: int = Field(0, ge=0)
+    options: _LineOptions = Field(default_factory=_LineOptions)
+    task: _LineTask | None = None
+    steps: list[list[Any]] | None = None
+    plan: list[str] = Field(default_factory=list)
+    replan_records: list[ReplanRecord] = Field(default_factory=list)
+
+
+def read_line(line: str) -> dict[str, Any]:
+    """The line as a dict when it is a readable result; {} otherwise."""
+    try:
+        row = json.loads(line) if line.strip() else None
+        ResultLine.model_validate(row)
+    except (ValueError, ValidationError):
+        return {}
+    return row
 
 
 @dataclass
@@ -162,14 +206,9 @@ class Evaluations:
         if results.stat().st_size > MAX_RESULTS_BYTES:
             raise EvaluationNotFound("results.jsonl is too large to show", detail={"max_bytes": MAX_RESULTS_BYTES})
         version = results.stat().st_mtime
-        rows = []
-        for index, line in enumerate(results.read_text().splitlines()):
-            try:
-                row = json.loads(line) if line.strip() else None
-            except ValueError:
-                row = None
-            rows.append(EvaluationRow(folder, name, index, row if isinstance(row, dict) else {}, version))
-        return rows
+        text = results.read_bytes().decode("utf-8", errors="replace")
+        return [EvaluationRow(folder, name, index, read_line(line), version)
+                for index, line in enumerate(text.splitlines())]
 
     def row(self, name: str, index: int) -> EvaluationRow:
         rows = self.rows(name)
