@@ -16,7 +16,7 @@ from robogpt_planner.settings import PlannerSettings
 def build_service(settings: PlannerSettings) -> PlannerService:
     backends = build_backends(settings)
     default = settings.default_backend if settings.default_backend in backends else FALLBACK
-    return PlannerService(backends, default=default)
+    return PlannerService(backends, default=default, micro_batch=settings.micro_batch)
 
 
 def create_app(settings: PlannerSettings | None = None) -> FastAPI:

@@ -27,15 +27,68 @@ log = logging.getLogger("robogpt.planner")
 FALLBACK = "template"
 
 
+class Batcher:
+    """Concurrent `/plan` requests to one backend, planned together: while a batch is in the
+    backend, the requests that arrive wait and go in the next `plan_batch` (up to `max_batch`). A
+    request that finds the backend idle goes at once, alone, through `plan`: it waits for nobody."""
+
+    def __init__(self, backend: PlannerBackend, max_batch: int) -> None:
+        self.backend = backend
+        self.max_batch = max_batch
+        self._waiting: list[tuple[PlanRequest, asyncio.Future]] = []
+        self._busy = False
+        self.batches: list[int] = []  # sizes, for the benchmark and the tests
+
+    async def plan(self, request: PlanRequest) -> tuple[BackendPlan, int]:
+        """The plan and the size of the batch it went in."""
+        future = asyncio.get_running_loop().create_future()
+        self._waiting.append((request, future))
+        if not self._busy:
+            self._busy = True
+            asyncio.get_running_loop().create_task(self._drain())
+        return await future
+
+    async def _drain(self) -> None:
+        try:
+            while self._waiting:
+                batch, self._waiting = self._waiting[:self.max_batch], self._waiting[self.max_batch:]
+                self.batches.append(len(batch))
+                try:
+                    if len(batch) == 1:
+                        results: list = [await _one(self.backend, batch[0][0])]
+                    else:
+                        results = await self.backend.plan_batch([r for r, _ in batch])
+                except Exception as exc:  # noqa: BLE001 - every waiter hears of it, the loop goes on
+                    results = [exc] * len(batch)
+                for (_, future), result in zip(batch, results, strict=True):
+                    if future.done():
+                        continue  # its request was cancelled (client gone)
+                    if isinstance(result, BaseException):
+                        future.set_exception(result)
+                    else:
+                        future.set_result((result, len(batch)))
+        finally:
+            self._busy = False
+
+
+async def _one(backend: PlannerBackend, request: PlanRequest) -> BackendPlan | ServiceError:
+    try:
+        return await backend.plan(request)
+    except ServiceError as exc:
+        return exc
+
+
 class PlannerService:
     """Holds the registered backends; `default` is used when a request names none.
 
     If the default backend's warm-up fails (e.g. the robo weights are absent), requests without a
-    backend go to `template` instead, and `/backends` says why.
+    backend go to `template` instead, and `/backends` says why. Concurrent `plan` calls to one
+    backend are micro-batched (`Batcher`; `micro_batch` <= 1 plans each alone).
     """
 
     def __init__(
-        self, backends: Mapping[str, PlannerBackend], default: str, metrics: PlannerMetrics | None = None
+        self, backends: Mapping[str, PlannerBackend], default: str, metrics: PlannerMetrics | None = None,
+        *, micro_batch: int = 64,
     ) -> None:
         if default not in backends:
             raise ValueError(f"default backend {default!r} is not registered ({sorted(backends)})")
@@ -44,6 +97,7 @@ class PlannerService:
         self._failed: dict[str, str] = {}
         self._warmed = asyncio.Event()
         self.metrics = metrics or PlannerMetrics()
+        self.batchers = {name: Batcher(b, micro_batch) for name, b in self.backends.items()} if micro_batch > 1 else {}
 
     # --- lifecycle -----------------------------------------------------------------------------
 
@@ -111,13 +165,14 @@ class PlannerService:
 
     async def plan(self, request: PlanRequest) -> PlanResponse:
         backend = self.backend(request.backend)
+        batcher = self.batchers.get(request.backend or self.default)
         start = time.perf_counter()
         try:
-            result = await backend.plan(request)
+            result, n = await batcher.plan(request) if batcher is not None else (await backend.plan(request), 1)
         except ServiceError as exc:
             self.metrics.observe(backend.name, exc.code)
             raise
-        response = _response(backend, result, start, 1)
+        response = _response(backend, result, start, n)
         self.metrics.observe(backend.name, "ok", response.latency_ms / 1000)
         return response
 

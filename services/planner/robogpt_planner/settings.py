@@ -41,3 +41,5 @@ class PlannerSettings(ServiceSettings):
     match_embeddings: bool = Field(True, description="use MiniLM sentence embeddings when installed")
     match_min_similarity: float = 0.55
     max_batch: int = 256
+    micro_batch: int = Field(64, ge=0, le=1024, description="concurrent /plan requests planned together, at "
+                                                           "most this many (0 or 1: each alone)")
