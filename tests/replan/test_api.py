@@ -31,7 +31,7 @@ def test_replan_rewrites_every_step_of_the_target(client):
     r = client.post("/replan", json=body)
     assert r.status_code == 200, r.text
     out = r.json()
-    assert out["replacement"] == "SideTable" and out["similarity"] >= out["threshold"] == 0.85
+    assert out["replacement"] == "SideTable" and out["similarity"] >= out["threshold"] == 0.75
     assert out["replaced_steps"] == [6]
     assert out["plan"][6] == {"action": "Navigate", "object": "SideTable"} and out["plan"][:6] == PLAN[:6]
     assert out["strategy"] == "embedding" and out["target_type"] == "CoffeeTable"
@@ -50,11 +50,11 @@ def test_sliced_steps_follow_their_parent(client):
 
 
 def test_abstention_leaves_the_plan_unchanged(client):
-    body = {"target": "Fork", "candidates": [{"object_type": "Spoon"}, {"object_type": "Knife"}],
+    body = {"target": "Fork", "candidates": [{"object_type": "Pencil"}, {"object_type": "Knife"}],
             "plan": [{"action": "Navigate", "object": "Fork"}, {"action": "Pickup", "object": "Fork"}]}
     out = client.post("/replan", json=body).json()
     assert out["replacement"] is None and out["replaced_steps"] == []
-    assert out["plan"] == body["plan"] and out["ranked"][0]["similarity"] == out["similarity"] < 0.85
+    assert out["plan"] == body["plan"] and out["ranked"][0]["similarity"] == out["similarity"] < 0.75
 
 
 def test_free_text_target_and_normalised_candidates(client):

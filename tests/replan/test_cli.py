@@ -15,18 +15,26 @@ runner = CliRunner()
 
 @pytest.mark.usefixtures("service")  # the model, loaded once
 def test_eval_json_on_the_dev_set():
-    r = runner.invoke(app, ["eval", str(DATA / "replan_dev.jsonl"), "--json"])
+    r = runner.invoke(app, ["eval", str(DATA / "replan_cases_dev.jsonl"), "--json"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.output)
-    assert set(out) == {"accuracy", "n", "precision", "abstain_recall"} and out["n"] == 40
+    assert set(out) == {"accuracy", "n", "precision", "abstain_recall"} and out["n"] == 234
     assert out["accuracy"] >= 0.9 and out["precision"] >= 0.95
+
+
+@pytest.mark.usefixtures("service")
+def test_calibrate_reports_the_held_out_folds():
+    r = runner.invoke(app, ["calibrate", str(DATA / "replan_cases_dev.jsonl"), "--json", "--folds", "4"])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output)
+    assert out["held_out"]["n"] == 234 and len(out["fold_thresholds"]) == 4 and "functional" in out["by_kind"]
 
 
 @pytest.mark.usefixtures("service")
 def test_eval_table_and_threshold(tmp_path):
     f = tmp_path / "cases.jsonl"
     f.write_text('{"target": "couch", "inventory": ["Sofa", "Bed"], "expected": "Sofa"}\n'
-                 '{"target": "Fork", "inventory": ["Spoon"], "expected": null, "acceptable": []}\n')
+                 '{"target": "Fork", "inventory": ["Pencil"], "expected": null, "acceptable": []}\n')
     r = runner.invoke(app, ["eval", str(f)])
     assert r.exit_code == 0 and "100.0%" in r.output, r.output
     r = runner.invoke(app, ["eval", str(f), "--json", "--threshold", "0.0"])

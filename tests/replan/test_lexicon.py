@@ -38,8 +38,19 @@ def test_kinds_group_stand_ins_and_isolate_the_rest():
     by_kind: dict[str, set[str]] = {}
     for e in lex.values():
         by_kind.setdefault(e.kind, set()).add(e.name)
-    assert {"Desk", "DiningTable", "CoffeeTable", "SideTable"} <= by_kind["table"]
+    assert {"Desk", "DiningTable", "CoffeeTable", "SideTable", "CounterTop"} <= by_kind["flat surface"]
     assert by_kind["drinking cup"] == {"Cup", "Mug"}
-    assert by_kind["fork"] == {"Fork"} and by_kind["spoon"] == {"Spoon"}
+    assert by_kind["utensil"] == {"Fork", "Spoon", "Ladle", "Spatula"} and by_kind["knife"] == {"Knife", "ButterKnife"}
+    assert by_kind["cookware"] == {"Pot", "Pan", "Kettle"} and by_kind["seat"] >= {"ArmChair", "Sofa", "Chair"}
     # is_a only answers free text: "cutlery" finds a Spoon, the type Fork does not
     assert "cutlery" in lex["Spoon"].text_views and "cutlery" not in lex["Spoon"].type_views
+
+
+def test_wordnet_names_join_the_aliases_and_a_shared_or_owned_name_stays_out():
+    lex = load_lexicon()
+    assert "icebox" in lex["Fridge"].text_views and "ballpoint pen" in lex["Pen"].names and "lav" in lex["Toilet"].names
+    assert "coffee table book" not in lex["Book"].names  # it holds another type's name
+    assert "toast" not in lex["Bread"].names  # a bare hyponym: not named with the type's head word
+    assert "frying pan" in lex["Pan"].names and "cookware" in lex["Pot"].is_a
+    assert "kettle" not in lex["Pot"].names  # WordNet's pot hyponym; Kettle owns the name
+    assert "chest" not in lex["Box"].names  # WordNet's box hyponym, not named with "box"

@@ -35,7 +35,7 @@ def test_query_normalises_merges_and_keeps_most_pixels(service):
     assert (q.target, q.target_type, q.candidates, q.threshold) == ("sink basin", "SinkBasin",
                                                                    ("CounterTop", "Faucet"), 0.4)
     assert q.pixels == {"CounterTop": 90, "Faucet": 0}
-    assert service.query(ReplanRequest(target="x", candidates=[])).threshold == service.threshold == 0.85
+    assert service.query(ReplanRequest(target="x", candidates=[])).threshold == service.threshold == 0.75
 
 
 def test_query_rejects_unknown_candidates(service):

@@ -128,5 +128,27 @@ def sweep(
     console.print(table)
 
 
+@app.command()
+def calibrate(
+    file: CasesFile,
+    folds: Annotated[int, typer.Option(min=2, max=20, help="cross-validation folds")] = 5,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Cross-validated threshold: each fold scored at the threshold picked on the others (the held-out
+    figure, not the fit), per kind of case, and the threshold picked on all of them."""
+    from robogpt_replan.evaluate import cross_validate
+
+    result = cross_validate(_service(None, None, None), _cases(file), folds)
+    if as_json:
+        typer.echo(json.dumps(result))
+        return
+    h = result["held_out"]
+    console.print(f"{file.name}, {folds}-fold: held-out accuracy {_pct(h['accuracy'])}, precision "
+                  f"{_pct(h['precision'])}, abstain recall {_pct(h['abstain_recall'])} (n {h['n']}); fold thresholds "
+                  f"{result['fold_thresholds']}; threshold on all: {result['threshold']:.2f}")
+    for kind, acc in result["by_kind"].items():
+        console.print(f"  {kind}: {_pct(acc)}")
+
+
 if __name__ == "__main__":
     app()

@@ -13,10 +13,11 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from robogpt_shared.contracts.replan import Candidate, ReplanRequest, ReplanStrategy
+from robogpt_shared.contracts.replan import Candidate, Needs, ReplanRequest, ReplanStrategy
 from robogpt_replan.backends import Query
 from robogpt_replan.embedder import SentenceEmbedder
 from robogpt_replan.lexicon import split_name
+from robogpt_replan.roles import failures
 from robogpt_replan.service import ReplanService
 
 
@@ -27,6 +28,8 @@ class ReplanCase(BaseModel):
     inventory: list[str]
     expected: str | None
     acceptable: list[str] = Field(default_factory=list)
+    needs: Needs | None = None
+    kind: str | None = None
     id: str | None = None
 
     def right(self, replacement: str | None) -> bool:
@@ -84,6 +87,7 @@ def request_for(case: ReplanCase, threshold: float | None = None, strategy: Repl
         candidates=[Candidate(object_type=t) for t in case.inventory],
         threshold=threshold,
         strategy=strategy,
+        needs=case.needs,
     )
 
 
@@ -120,11 +124,59 @@ def sweep(
     service: ReplanService, cases: Sequence[ReplanCase], thresholds: Sequence[float], ranker: Ranker | None = None
 ) -> list[tuple[float, Score]]:
     """Scores at every threshold, ranking each case once (`ranker` default: the service's matcher)."""
-    rank = ranker or service.matcher.rank
-    best = []
-    for case in cases:
-        ranked = rank(service.query(request_for(case)))
-        best.append(ranked[0] if ranked else (None, 0.0))
+    best = best_able(service, cases, ranker)
     return [(t, score(cases, [c if s >= t else None for c, s in best])) for t in thresholds]
 
 
+def best_able(service: ReplanService, cases: Sequence[ReplanCase], ranker: Ranker | None = None
+              ) -> list[tuple[str | None, float]]:
+    """Each case's most similar candidate that can play the role, with its similarity (ranked once)."""
+    rank = ranker or service.matcher.rank
+    out = []
+    for case in cases:
+        request = request_for(case)
+        query = service.query(request)
+        ranked = rank(query)
+        needs = service.needs(request, query)
+        able = [(t, s) for t, s in ranked if not failures(t, needs)]
+        out.append(able[0] if able else (None, 0.0))
+    return out
+
+
+
+
+GRID = tuple(round(0.5 + 0.01 * i, 2) for i in range(51))
+MIN_PRECISION = 0.97  # a wrong substitute costs more than an abstention: the issue's floor
+
+
+def pick_threshold(cases: Sequence[ReplanCase], best: Sequence[tuple[str | None, float]],
+                   grid: Sequence[float] = GRID) -> float:
+    """The threshold of best accuracy on `cases` among those whose substitutions are at least
+    MIN_PRECISION right (none: the most precise); ties go to the highest threshold."""
+    scores = [(score(cases, [c if s >= t else None for c, s in best]), t) for t in grid]
+    precise = [(sc.accuracy, t) for sc, t in scores if (sc.precision or 0.0) >= MIN_PRECISION]
+    return max(precise)[1] if precise else max(((sc.precision or 0.0), t) for sc, t in scores)[1]
+
+
+def cross_validate(service: ReplanService, cases: Sequence[ReplanCase], folds: int = 5
+                   ) -> dict[str, object]:
+    """k-fold calibration of the threshold: each fold is scored at the threshold picked on the
+    others (case i is in fold i % k, so each kind is spread over the folds). Returns the pooled
+    held-out score, each fold's threshold, and the threshold picked on all the cases."""
+    best = best_able(service, cases)
+    predictions: list[str | None] = [None] * len(cases)
+    chosen = []
+    for k in range(folds):
+        train = [i for i in range(len(cases)) if i % folds != k]
+        t = pick_threshold([cases[i] for i in train], [best[i] for i in train])
+        chosen.append(t)
+        for i in range(k, len(cases), folds):
+            c, s = best[i]
+            predictions[i] = c if s >= t else None
+    held_out = score(cases, predictions)
+    kinds: dict[str, list[int]] = {}
+    for i, case in enumerate(cases):
+        kinds.setdefault(case.kind or "-", []).append(i)
+    by_kind = {kind: score([cases[i] for i in idx], [predictions[i] for i in idx]).accuracy for kind, idx in kinds.items()}
+    return {"held_out": held_out.as_json(), "fold_thresholds": chosen, "by_kind": by_kind,
+            "threshold": pick_threshold(cases, best)}

@@ -10,6 +10,13 @@ represented by several short phrases, its *views*:
 A target that is an ontology type is compared, through its names and kind, with each candidate's
 names and kind; a free-text target is compared, as written, with each candidate's names, kind and
 is_a. See docs/replan.md for why.
+
+WordNet 3.0 (`data/wordnet.yaml`, built by robogpt_replan.wordnet_build) adds the names people use:
+each type's synset lemmas join its aliases ("lav", "john", "spigot"), and so do its direct hyponyms
+named with its own head word ("frying pan", "ballpoint pen", "sofa bed"; a bare hyponym such as
+"toast" for bread names another thing too often); its hypernyms join is_a ("cookware", "icebox"). A WordNet lemma that names
+another type (its split name or a types.yaml alias), or holds one ("coffee table book"), stays
+out, and so does one WordNet gives to two types ("chest": a box and a dresser).
 """
 
 from __future__ import annotations
@@ -71,10 +78,47 @@ def _phrases(value: object, where: str) -> tuple[str, ...]:
     return tuple(normalize_text(v) for v in value)
 
 
+def _data(name: str) -> object:
+    return yaml.safe_load(resources.files("robogpt_replan").joinpath("data", name).read_text())
+
+
 @cache
 def load_lexicon() -> dict[str, TypeEntry]:
-    """Every ontology type's entry; raises LexiconError if the file and the ontology disagree."""
-    raw = yaml.safe_load(resources.files("robogpt_replan").joinpath("data", "types.yaml").read_text())
+    """Every ontology type's entry, with WordNet's names; LexiconError if a file and the ontology disagree."""
+    hand = load_hand_lexicon()
+    owned = {n: name for name, e in hand.items() for n in e.names}
+    wordnet = _data("wordnet.yaml") or {}
+    if not isinstance(wordnet, dict) or set(wordnet) - set(hand):
+        raise LexiconError("wordnet.yaml: expected a mapping of ontology type names")
+    def heads(name: str) -> set[str]:
+        return {n.split()[-1] for n in hand[name].names}
+
+    extra = {name: [normalize_text(x) for x in (w or {}).get("synonyms", [])]
+             + [h for h in map(normalize_text, (w or {}).get("hyponyms", [])) if h.split()[-1] in heads(name)]
+             for name, w in wordnet.items()}
+    claims: dict[str, set[str]] = {}
+    for name, words in extra.items():
+        for x in words:
+            claims.setdefault(x, set()).add(name)
+    kept = {name: [x for x in words if owned.get(x, name) == name and claims[x] == {name}]
+            for name, words in extra.items()}
+    named = {**{x: name for name, words in kept.items() for x in words}, **owned}
+    out = {}
+    for name, e in hand.items():
+        w = wordnet.get(name) or {}
+        mine = [x for x in kept.get(name, []) if not any(other != name and f" {n} " in f" {x} "
+                                                         for n, other in named.items())]
+        aliases = tuple(dict.fromkeys((*e.aliases, *mine)))
+        is_a = tuple(dict.fromkeys((*e.is_a, *(normalize_text(x) for x in (*w.get("hypernyms", []),
+                                                                            *w.get("broader", []))))))
+        out[name] = TypeEntry(name=name, aliases=aliases, kind=e.kind, is_a=is_a, gloss=e.gloss)
+    return out
+
+
+@cache
+def load_hand_lexicon() -> dict[str, TypeEntry]:
+    """The hand-written entries of types.yaml alone; raises LexiconError if it and the ontology disagree."""
+    raw = _data("types.yaml")
     if not isinstance(raw, dict):
         raise LexiconError("types.yaml: expected a mapping of type name to entry")
     types = set(load_ontology().objects)

@@ -9,6 +9,7 @@ from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.contracts.replan import (
     LLMNotConfigured,
     ModelNotReady,
+    Needs,
     RankedCandidate,
     ReplanBatchItem,
     ReplanBatchRequest,
@@ -18,10 +19,12 @@ from robogpt_shared.contracts.replan import (
     ReplanResponse,
     ReplanStrategy,
     UnknownCandidateType,
+    UnknownNeedType,
 )
 from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.ontology import canonical_type
 from robogpt_replan.backends import Decision, EmbeddingMatcher, LLMStrategy, Query
+from robogpt_replan.roles import failures, merge, needs_from_plan
 
 SLICED = "Sliced"
 
@@ -77,6 +80,10 @@ class ReplanService:
                 f"{len(unknown)} candidate(s) name no ontology type",
                 detail={"unknown": list(dict.fromkeys(unknown))[:20]},
             )
+        if request.needs is not None:
+            odd = [t for t in (*request.needs.holds, *request.needs.fits_in) if canonical_type(t) is None]
+            if odd:
+                raise UnknownNeedType(f"{len(odd)} type(s) in needs name no ontology type", detail={"unknown": odd[:20]})
         return Query(
             target=request.target,
             target_type=canonical_type(request.target),
@@ -98,23 +105,48 @@ class ReplanService:
         query = self.query(request)
         strategy = request.strategy or self.strategy
         decision: Decision = await self._backend(strategy).decide(query)
+        needs = self.needs(request, query)
+        fails = {t: failures(t, needs) for t, _ in decision.ranked}
+        replacement, similarity = self.choose(strategy, decision, fails, query.threshold)
         plan, changed = None, []
         if request.plan is not None:
             plan = list(request.plan)
-            if decision.replacement and query.target_type and decision.replacement != query.target_type:
-                plan, changed = rewrite_plan(plan, query.target_type, decision.replacement)
+            if replacement and query.target_type and replacement != query.target_type:
+                plan, changed = rewrite_plan(plan, query.target_type, replacement)
         return ReplanResponse(
             target=query.target,
             target_type=query.target_type,
-            replacement=decision.replacement,
-            similarity=decision.similarity,
+            replacement=replacement,
+            similarity=similarity,
             threshold=query.threshold,
-            ranked=[RankedCandidate(object_type=t, similarity=s) for t, s in decision.ranked],
+            ranked=[RankedCandidate(object_type=t, similarity=s, fails=fails[t]) for t, s in decision.ranked],
             plan=plan,
             replaced_steps=changed,
             strategy=strategy,
+            needs=needs,
             latency_ms=round((time.perf_counter() - start) * 1000, 3),
         )
+
+    @staticmethod
+    def needs(request: ReplanRequest, query: Query) -> Needs:
+        """The role to check: the request's `needs` and what its plan asks of the target."""
+        derived = needs_from_plan(request.plan, query.target_type) if request.plan and query.target_type else None
+        return merge(request.needs, derived)
+
+    @staticmethod
+    def choose(strategy: ReplanStrategy, decision: Decision, fails: dict[str, list[str]],
+               threshold: float) -> tuple[str | None, float]:
+        """Affordance before similarity: the embedding strategy takes the most similar candidate
+        that can play the role, if it reaches the threshold; the llm strategy's choice stands only
+        if it can play the role."""
+        if strategy is ReplanStrategy.LLM:
+            ok = decision.replacement is not None and not fails.get(decision.replacement)
+            return (decision.replacement if ok else None), decision.similarity
+        able = [(t, s) for t, s in decision.ranked if not fails[t]]
+        if not able:
+            return None, 0.0
+        best, score = able[0]
+        return (best if score >= threshold else None), score
 
     async def replan_batch(self, request: ReplanBatchRequest) -> ReplanBatchResponse:
         start = time.perf_counter()

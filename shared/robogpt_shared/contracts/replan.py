@@ -13,6 +13,7 @@ the ontology does not know is rejected with 422 `unknown_candidate_type`.
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import Literal
 
 from pydantic import Field, field_validator
 
@@ -34,6 +35,21 @@ class ReplanStrategy(StrEnum):
     LLM = "llm"
 
 
+Affordance = Literal["pickupable", "openable", "toggleable", "sliceable", "heatable", "coolable", "cleanable", "cuts"]
+
+
+class Needs(Contract):
+    """The role a substitute must play in the plan, checked against the ontology before any
+    similarity: its `affordances` (`cuts`: a knife, the only thing ALFRED slices with), the object
+    types it must accept as a receptacle (`holds`), the receptacles that must accept it
+    (`fits_in`). With a `plan` and a target that is a type, Re-Plan derives them from the steps on
+    the target (robogpt_replan.roles) and adds these."""
+
+    affordances: list[Affordance] = Field(default_factory=list, max_length=8)
+    holds: list[str] = Field(default_factory=list, max_length=16)
+    fits_in: list[str] = Field(default_factory=list, max_length=16)
+
+
 class Candidate(Contract):
     """One confirmed object of the semantic map; `pixels` (how much of it was seen) breaks ties."""
 
@@ -51,6 +67,7 @@ class ReplanRequest(Contract):
         None, ge=0.0, le=1.0, description="substitute only at or above this similarity (default: the service's)"
     )
     strategy: ReplanStrategy | None = Field(None, description="default: the service's strategy setting")
+    needs: Needs | None = Field(None, description="the role the substitute must play (added to what `plan` implies)")
 
     @field_validator("target")
     @classmethod
@@ -61,15 +78,21 @@ class ReplanRequest(Contract):
 
 
 class RankedCandidate(Contract):
+    """`fails`: the role checks this candidate failed (e.g. `holds Apple`, `openable`); a candidate
+    that fails any is never the replacement, whatever its similarity."""
+
     object_type: str
     similarity: float
+    fails: list[str] = Field(default_factory=list)
 
 
 class ReplanResponse(Contract):
-    """`replacement` is the best candidate when its similarity reaches `threshold`, else null.
+    """`replacement` is the most similar candidate that can play the target's role (`needs`), when
+    its similarity reaches `threshold`, else null.
 
-    `similarity` is the best candidate's score even when abstaining (0.0 without candidates);
-    `ranked` lists every distinct candidate type, best first. With the `llm` strategy the
+    `similarity` is that candidate's score even when abstaining (0.0 when none can play the role);
+    `ranked` lists every distinct candidate type, best first, each with the role checks it failed;
+    `needs` is the role that was checked. With the `llm` strategy the
     replacement is the model's choice and `ranked` still holds the embedding scores.
     `replaced_steps` are the indices of `plan` whose object was rewritten.
     """
@@ -83,6 +106,7 @@ class ReplanResponse(Contract):
     plan: list[PlanStep] | None = None
     replaced_steps: list[int] = Field(default_factory=list)
     strategy: ReplanStrategy
+    needs: Needs = Field(default_factory=lambda: Needs())
     latency_ms: float
 
 
@@ -114,6 +138,12 @@ class UnknownCandidateType(InvalidInput):
     """A candidate names no ontology type (the semantic map holds only ontology types)."""
 
     code = "unknown_candidate_type"
+
+
+class UnknownNeedType(InvalidInput):
+    """`needs.holds` or `needs.fits_in` names no ontology type."""
+
+    code = "unknown_need_type"
 
 
 class ModelNotReady(Unavailable):

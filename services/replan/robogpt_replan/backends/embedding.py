@@ -8,12 +8,17 @@ target is an ontology type, or free text seen before, costs no model call.
 
 from __future__ import annotations
 
+from difflib import SequenceMatcher
+
 import numpy as np
 
 from robogpt_shared.contracts.replan import ModelNotReady, ReplanStrategy
 from robogpt_replan.backends.base import Decision, Query
 from robogpt_replan.embedder import SentenceEmbedder
 from robogpt_replan.lexicon import TypeEntry, load_lexicon, normalize_text
+
+
+SPELLING = 0.8  # 'toliet' / 'toilet' is 0.83; 'pen' / 'pan' 0.67, 'cup' / 'cd' 0.4
 
 
 class EmbeddingMatcher:
@@ -26,6 +31,7 @@ class EmbeddingMatcher:
         self._views = np.zeros((0, 0), dtype=np.float32)
         self._type_rows: dict[str, np.ndarray] = {}
         self._text_rows: dict[str, np.ndarray] = {}
+        self._name_rows: dict[str, np.ndarray] = {}
         self._gloss = np.zeros((0, 0), dtype=np.float32)
         self._gloss_row: dict[str, int] = {}
 
@@ -42,6 +48,7 @@ class EmbeddingMatcher:
         self._views = self.embedder.pin(phrases)
         self._type_rows = {n: np.array([index[p] for p in e.type_views]) for n, e in self.lexicon.items()}
         self._text_rows = {n: np.array([index[p] for p in e.text_views]) for n, e in self.lexicon.items()}
+        self._name_rows = {n: np.array([index[p] for p in e.names]) for n, e in self.lexicon.items()}
         names = list(self.lexicon)
         self._gloss = self.embedder.pin([f"{e.names[0]}: {e.gloss}" for e in self.lexicon.values()])
         self._gloss_row = {n: i for i, n in enumerate(names)}
@@ -70,13 +77,26 @@ class EmbeddingMatcher:
         per_view = (a @ self._views[np.concatenate(rows)].T).max(axis=0)
         best = np.maximum.reduceat(per_view, offsets)
         gloss = (a @ self._gloss[[self._gloss_row[c] for c in cands]].T).max(axis=0)
+        name_rows = [self._name_rows[c] for c in cands]
+        name_offsets = np.cumsum([0] + [len(r) for r in name_rows[:-1]])
+        names = np.maximum.reduceat((a @ self._views[np.concatenate(name_rows)].T).max(axis=0), name_offsets)
         scored = []
         for i, c in enumerate(cands):
             s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
-            scored.append((s, query.pixels.get(c, 0), float(gloss[i]), c))
-        # equal scores: the better-observed object first, then the closer description
-        scored.sort(key=lambda t: (-t[0], -t[1], -t[2], t[3]))
-        return [(c, s) for s, _, _, c in scored]
+            if phrase is not None:
+                s = max(s, self.spelling(phrase, c))
+            scored.append((s, float(names[i]), query.pixels.get(c, 0), float(gloss[i]), c))
+        # equal scores (two of one kind): the better-observed object first, then the closer name,
+        # then the closer description
+        scored.sort(key=lambda t: (-t[0], -t[2], -t[1], -t[3], t[4]))
+        return [(c, s) for s, _, _, _, c in scored]
+
+    def spelling(self, phrase: str, candidate: str) -> float:
+        """How closely `phrase` is spelled like one of the candidate's names: the best
+        difflib ratio when it is at least SPELLING (a typo: "toliet", "micowave"), else 0. A
+        sentence embedding reads a misspelt word as another word; the letters do not."""
+        best = max(SequenceMatcher(None, phrase, name).ratio() for name in self.lexicon[candidate].names)
+        return round(best, 4) if best >= SPELLING else 0.0
 
     async def ranked(self, query: Query) -> list[tuple[str, float]]:
         """`rank`, with the model (unseen free text) run off the event loop."""

@@ -1,0 +1,79 @@
+"""Affordance before similarity: what a substitute must be able to do in the plan, and the check.
+
+The role comes from the request's `needs` and, when the target is an ontology type and a `plan` is
+given, from the steps on the target (or on its sliced form):
+
+| step on the target | the substitute must |
+| --- | --- |
+| `Pickup T` | be pickupable |
+| `Open T` / `Close T` | be openable |
+| `ToggleOn T` / `ToggleOff T` | be toggleable |
+| `Slice T` | be sliceable |
+| `Put T` while holding X | be a receptacle that accepts X |
+| `Put R` while holding T | be accepted by R; heatable if R is a Microwave, coolable if a Fridge, cleanable if a SinkBasin |
+| `Slice Y` while holding T | cut (a Knife or a ButterKnife: ALFRED slices with nothing else) |
+
+Every check is read from the ontology (ALFRED's object flags and receptacle rules), so a pot is
+never a fridge and a spoon never cuts, however close their embeddings are.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from robogpt_shared.contracts.plan import Action, PlanStep
+from robogpt_shared.contracts.replan import Needs
+from robogpt_shared.ontology import canonical_type, load_ontology
+
+CUTTERS = frozenset({"Knife", "ButterKnife"})
+TREATS = {"Microwave": "heatable", "Fridge": "coolable", "SinkBasin": "cleanable"}
+FLAG = {Action.PICKUP: "pickupable", Action.OPEN: "openable", Action.CLOSE: "openable",
+        Action.TOGGLE_ON: "toggleable", Action.TOGGLE_OFF: "toggleable", Action.SLICE: "sliceable"}
+
+
+def needs_from_plan(plan: Sequence[PlanStep], target: str) -> Needs:
+    """The role `target` plays in `plan` (see the table above)."""
+    mine = {target, f"{target}Sliced"}
+    affordances: set[str] = set()
+    holds: set[str] = set()
+    fits_in: set[str] = set()
+    held: str | None = None
+    for step in plan:
+        obj = step.object
+        if obj in mine and step.action in FLAG and not (step.action is Action.SLICE and obj != target):
+            affordances.add(FLAG[step.action])
+        if step.action is Action.PUT and not (obj in mine and held in mine):  # "Put T" holding T: no role
+            if obj in mine and held is not None:
+                holds.add(held)
+            if held in mine:
+                fits_in.add(obj)
+                if obj in TREATS:
+                    affordances.add(TREATS[obj])
+        if step.action is Action.PUT:
+            held = None
+        elif step.action is Action.SLICE and held in mine:
+            affordances.add("cuts")
+        if step.action is Action.PICKUP:
+            held = obj
+    return Needs(affordances=sorted(affordances), holds=sorted(holds), fits_in=sorted(fits_in))
+
+
+def merge(*needs: Needs | None) -> Needs:
+    given = [n for n in needs if n is not None]
+    return Needs(affordances=sorted({a for n in given for a in n.affordances}),
+                 holds=sorted({canonical_type(h) or h for n in given for h in n.holds}),
+                 fits_in=sorted({canonical_type(f) or f for n in given for f in n.fits_in}))
+
+
+def failures(candidate: str, needs: Needs) -> list[str]:
+    """The role checks `candidate` fails ([] when it can play the role)."""
+    onto = load_ontology()
+    info = onto.objects[candidate]
+    out = []
+    for a in needs.affordances:
+        ok = candidate in CUTTERS if a == "cuts" else bool(getattr(info, a))
+        if not ok:
+            out.append(a)
+    out += [f"holds {x}" for x in needs.holds if not (info.receptacle and onto.accepts(candidate, x))]
+    out += [f"fits in {r}" for r in needs.fits_in if not onto.accepts(r, candidate)]
+    return out
