@@ -156,6 +156,7 @@ def test_an_ablation_is_full_or_its_changes_and_has_one_name():
             canonical(bad)
     text = legend(["full", "no-replan+gt-perception"])
     assert list(text) == ["full", "gt-perception+no-replan"] and "learned" in text["full"]
+    assert list(legend(["no-replan"])) == ["full", "no-replan"]  # what the other rows are read against
     assert "ground-truth perception" in text["gt-perception+no-replan"] and "Re-Plan off" in text["gt-perception+no-replan"]
 
 

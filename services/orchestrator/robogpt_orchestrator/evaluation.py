@@ -78,8 +78,8 @@ def ablation_options(name: str) -> dict[str, Any]:
 
 
 def legend(names: list[str]) -> dict[str, str]:
-    """What each ablation is, as the table prints it."""
-    out = {}
+    """What each ablation is, as the table prints it; `full` first, which the others are read against."""
+    out = {"full": FULL_TEXT}
     for name in map(canonical, names):
         parts = _changes(name)
         out[name] = "as full, with " + "; and ".join(CHANGES[p][1] for p in parts) if parts else FULL_TEXT

@@ -140,7 +140,7 @@ def markdown(summary: dict[str, dict[str, Any]], setting: dict[str, Any] | None 
             lines.append(f"| {t} | {b['n']} | {_pct(b['sr'])} ({_ci(b['sr_ci'])}) | {_pct(b['plwsr'])} "
                          f"| {_pct(b['gc'])} ({_ci(b['gc_ci'])}) | {_pct(b['plwgc'])} | {_pct(b['hlp_acc'])} |")
     if legend:
-        lines += ["", "Ablations:"] + [f"- `{ab}`: {text}" for ab, text in legend.items() if ab in summary]
+        lines += ["", "Ablations:"] + [f"- `{ab}`: {text}" for ab, text in legend.items()]
         lines.append("- not run: refused or crashed before acting, scored as an agent that does nothing")
     return "\n".join(lines)
 
