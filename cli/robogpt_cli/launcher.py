@@ -115,9 +115,12 @@ def pid_alive(pid: int) -> bool:
         return True
 
 
-def stop_process_group(pid: int, timeout: float = 10.0) -> None:
+def stop_process_group(pid: int, timeout: float = 10.0, *, group: bool = True) -> None:
+    """SIGTERM, then SIGKILL after `timeout`: to the process's whole session (what it started too),
+    or with `group=False` to the process alone (one that joined from its user's own session)."""
+    kill = os.killpg if group else os.kill
     try:
-        os.killpg(pid, signal.SIGTERM)
+        kill(pid, signal.SIGTERM)
     except ProcessLookupError:
         return
     deadline = time.monotonic() + timeout
@@ -126,24 +129,9 @@ def stop_process_group(pid: int, timeout: float = 10.0) -> None:
             return
         time.sleep(0.05)
     try:
-        os.killpg(pid, signal.SIGKILL)
+        kill(pid, signal.SIGKILL)
     except ProcessLookupError:
         pass
-
-
-def stop_process(pid: int, timeout: float = 10.0) -> None:
-    try:
-        os.kill(pid, signal.SIGTERM)
-    except ProcessLookupError:
-        return
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and pid_alive(pid):
-        time.sleep(0.05)
-    if pid_alive(pid):
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
 
 
 def choose_ports(base_port: int | None) -> dict[str, int]:
@@ -306,10 +294,7 @@ def stop_stack(home: Path, state: StackState | None = None) -> list[str]:
                        key=lambda p: (p.name == "redis", not p.name.startswith("worker")))
         for info in order:
             if pid_alive(info.pid):
-                if info.argv:
-                    stop_process_group(info.pid)
-                else:  # joined by hand: it runs in its user's session, so only the process itself
-                    stop_process(info.pid)
+                stop_process_group(info.pid, group=bool(info.argv))  # joined by hand: the process alone
                 stopped.append(info.name)
         (home / STATE_FILE).unlink(missing_ok=True)
     return stopped
