@@ -23,6 +23,7 @@ services:
   planner:
     build: { context: ., target: planner }
     environment:
+      ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       PLANNER_HOST: 0.0.0.0
       PLANNER_PORT: "8001"
     healthcheck:
@@ -32,6 +33,7 @@ services:
   perception:
     build: { context: ., target: perception }
     environment:
+      ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       PERCEPTION_HOST: 0.0.0.0
       PERCEPTION_PORT: "8002"
       PERCEPTION_REDIS_URL: redis://redis:6379/0
@@ -44,6 +46,7 @@ services:
   replan:
     build: { context: ., target: replan }
     environment:
+      ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       REPLAN_HOST: 0.0.0.0
       REPLAN_PORT: "8003"
     healthcheck:
@@ -53,6 +56,7 @@ services:
   simulator:
     build: { context: ., target: simulator }
     environment:
+      ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       SIMULATOR_HOST: 0.0.0.0
       SIMULATOR_PORT: "8004"
     healthcheck:
@@ -62,6 +66,7 @@ services:
   orchestrator:
     build: { context: ., target: orchestrator }
     environment:
+      ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       ORCHESTRATOR_HOST: 0.0.0.0
       ORCHESTRATOR_PORT: "8000"
       ORCHESTRATOR_REDIS_URL: redis://redis:6379/0
@@ -86,6 +91,7 @@ services:
   worker:
     build: { context: ., target: worker }
     environment:
+      ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       ORCHESTRATOR_REDIS_URL: redis://redis:6379/0
       ORCHESTRATOR_PLANNER_URL: http://planner:8001
       ORCHESTRATOR_PERCEPTION_URL: http://perception:8002

@@ -17,6 +17,9 @@ DOCKER_HOSTS = {"_bind": "0.0.0.0", **{s.name: s.name for s in SERVICES}}
 DEFAULT_PORTS = {s.name: s.default_port for s in SERVICES}
 
 
+SECRET = {"ROBOGPT_INTERNAL_TOKEN": "${ROBOGPT_INTERNAL_TOKEN:-}"}
+
+
 def test_validates_against_the_compose_spec():
     checker = Path(sys.executable).with_name("check-jsonschema")
     result = subprocess.run(
@@ -33,7 +36,7 @@ def test_same_services_as_the_launcher():
 def test_worker_runs_as_the_launcher_runs_it():
     worker = COMPOSE["services"]["worker"]
     env = {k: str(v) for k, v in worker["environment"].items()}
-    assert env == worker_env(hosts=DOCKER_HOSTS, ports=DEFAULT_PORTS, redis_url="redis://redis:6379/0")
+    assert env == {**worker_env(hosts=DOCKER_HOSTS, ports=DEFAULT_PORTS, redis_url="redis://redis:6379/0"), **SECRET}
     assert worker["build"]["target"] == "worker" and "ports" not in worker
     assert worker["depends_on"] == {"orchestrator": {"condition": "service_healthy"}}
     stage = (ROOT / "Dockerfile").read_text().split("FROM base AS worker\n", 1)[1]
@@ -44,7 +47,7 @@ def test_worker_runs_as_the_launcher_runs_it():
 def test_environment_matches_the_launcher(spec):
     env = {k: str(v) for k, v in COMPOSE["services"][spec.name]["environment"].items()}
     expected = service_env(spec, hosts=DOCKER_HOSTS, ports=DEFAULT_PORTS, redis_url="redis://redis:6379/0")
-    assert env == expected
+    assert env == {**expected, **SECRET}  # the internal token, as robogpt up passes it to every process
 
 
 @pytest.mark.parametrize("spec", SERVICES, ids=lambda s: s.name)
