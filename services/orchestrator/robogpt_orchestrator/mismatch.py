@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import json
 import re
-from pathlib import Path
+from robogpt_shared.paths import data_dir
 
-OUT = Path(__file__).resolve().parents[3] / "data" / "orchestrator" / "name_mismatch.jsonl"
+OUT = data_dir() / "orchestrator" / "name_mismatch.jsonl"
 # receptacle in the room -> (word the instruction uses, types that must be absent from the floor plan)
 SWAPS = {
     "Desk": ("table", {"DiningTable", "SideTable", "CoffeeTable"}),

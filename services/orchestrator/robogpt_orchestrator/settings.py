@@ -4,9 +4,10 @@ from pydantic import Field
 from pydantic_settings import SettingsConfigDict
 
 from robogpt_shared.kit.settings import ServiceSettings
+from robogpt_shared.paths import data_dir
 
 
-REPO_DATA = Path(__file__).resolve().parents[3] / "data"
+REPO_DATA = data_dir()
 
 
 class OrchestratorSettings(ServiceSettings):

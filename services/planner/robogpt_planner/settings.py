@@ -7,9 +7,10 @@ from pathlib import Path
 from pydantic import Field
 from pydantic_settings import SettingsConfigDict
 from robogpt_shared.kit.settings import ServiceSettings
+from robogpt_shared.paths import data_dir
 
 PACKAGE_DATA = Path(__file__).parent / "data"
-REPO_DATA = Path(__file__).resolve().parents[3] / "data"
+REPO_DATA = data_dir()
 
 
 class PlannerSettings(ServiceSettings):

@@ -18,8 +18,9 @@ from typing import Any
 
 import zstandard
 from robogpt_shared.contracts.simulator import UnknownTrajectory
+from robogpt_shared.paths import data_dir
 
-DEFAULT_DIR = Path(__file__).resolve().parents[3] / "data" / "alfred_traj"
+DEFAULT_DIR = data_dir() / "alfred_traj"
 # unseen_dev / unseen_test: every train trajectory of the floor plans that nothing mined from trajectories saw
 # (scene.HELD_OUT_FLOOR_PLANS), our stand-in for ALFRED's valid_unseen
 SPLITS = {"valid_seen": "valid_seen.jsonl.zst", "unseen_dev": "unseen_dev.jsonl.zst",

@@ -16,7 +16,9 @@ from collections import Counter, defaultdict
 from functools import cache
 from pathlib import Path
 
-PRIORS_PATH = Path(__file__).resolve().parents[4] / "data" / "orchestrator" / "receptacle_priors.json"
+from robogpt_shared.paths import data_dir
+
+PRIORS_PATH = data_dir() / "orchestrator" / "receptacle_priors.json"
 GENERIC = ("CounterTop", "DiningTable", "Shelf", "SideTable", "Desk", "Dresser", "CoffeeTable", "Cabinet",
            "Drawer", "Fridge", "Sofa", "ArmChair", "Bed", "SinkBasin", "Microwave", "Toilet", "BathtubBasin")
 
