@@ -50,6 +50,7 @@ import base64
 import binascii
 import math
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 
@@ -179,21 +180,29 @@ class _Recent:
     Within one process (the in-process agent: simulator, agent and perception in one loop) a frame is
     encoded once and decoded once or twice; its text is then the key of the array it came from, and
     the decode skips base64 and PNG. A text from anywhere else is decoded as usual. What a hit
-    returns equals what decoding the text returns (tests/shared/test_geometry.py)."""
+    returns equals what decoding the text returns (tests/perception/test_geometry.py). Off (size 0)
+    unless a process wires the services together in it: the in-process bundle
+    (robogpt_orchestrator.agent.downstream.InProcessFactory) turns it on; a service behind HTTP
+    never decodes its own frames, so there it would only cost copies."""
 
-    def __init__(self, size: int = 12) -> None:
+    def __init__(self, size: int = 0) -> None:
         self.size = size
         self._items: dict[tuple[str, str], np.ndarray] = {}
         self._lock = threading.Lock()
 
-    def keep(self, kind: str, text: str, array: np.ndarray) -> str:
+    def keep(self, kind: str, text: str, array: Callable[[], np.ndarray]) -> str:
+        """`text`, remembered with `array()` (called only while the memory is on)."""
+        if self.size <= 0:
+            return text
         with self._lock:
-            self._items[(kind, text)] = array
+            self._items[(kind, text)] = array()
             while len(self._items) > self.size:
                 del self._items[next(iter(self._items))]
         return text
 
     def get(self, kind: str, text: str) -> np.ndarray | None:
+        if self.size <= 0:
+            return None
         with self._lock:
             found = self._items.get((kind, text))
         return None if found is None else found.copy()
@@ -243,7 +252,7 @@ def encode_rgb(rgb: np.ndarray) -> str:
     rgb = np.asarray(rgb)
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise ValueError("RGB must be an H x W x 3 uint8 array")
-    return RECENT.keep("rgb", _png_encode(np.ascontiguousarray(rgb[..., ::-1])), rgb.copy())
+    return RECENT.keep("rgb", _png_encode(np.ascontiguousarray(rgb[..., ::-1])), rgb.copy)
 
 
 def decode_rgb(text: str, shape: tuple[int, int] | None = None) -> np.ndarray:
@@ -263,7 +272,7 @@ def encode_segmentation(ids: np.ndarray) -> str:
     ids = np.asarray(ids)
     if ids.ndim != 2 or not np.issubdtype(ids.dtype, np.integer) or ids.min(initial=0) < 0 or ids.max(initial=0) > 65535:
         raise ValueError("segmentation must be an H x W integer array of ids in 0..65535")
-    return RECENT.keep("segmentation", _png_encode(ids.astype(np.uint16)), ids.astype(np.int32))
+    return RECENT.keep("segmentation", _png_encode(ids.astype(np.uint16)), lambda: ids.astype(np.int32))
 
 
 def decode_segmentation(text: str, shape: tuple[int, int] | None = None) -> np.ndarray:
@@ -284,7 +293,7 @@ def encode_depth(depth: np.ndarray) -> str:
     if depth.ndim != 2:
         raise ValueError("depth must be an H x W array")
     little = depth.astype("<f4")
-    return RECENT.keep("depth", base64.b64encode(little.tobytes()).decode("ascii"), little.astype(np.float32))
+    return RECENT.keep("depth", base64.b64encode(little.tobytes()).decode("ascii"), lambda: little.astype(np.float32))
 
 
 def decode_depth(text: str, shape: tuple[int, int]) -> np.ndarray:

@@ -95,7 +95,8 @@ def test_codecs_round_trip():
     assert base64.b64decode(g.encode_depth(np.array([[1.0]])))[:4] == np.float32(1.0).astype("<f4").tobytes()
 
 
-def test_a_frame_encoded_here_decodes_from_memory_to_what_decoding_gives():
+def test_a_frame_encoded_here_decodes_from_memory_to_what_decoding_gives(monkeypatch):
+    monkeypatch.setattr(g.RECENT, "size", 12)  # as the in-process bundle sets it
     rng = np.random.default_rng(1)
     frames = {"rgb": (g.encode_rgb, g.decode_rgb, rng.integers(0, 256, (300, 300, 3), dtype=np.uint8)),
               "segmentation": (g.encode_segmentation, g.decode_segmentation,
@@ -115,6 +116,13 @@ def test_a_frame_encoded_here_decodes_from_memory_to_what_decoding_gives():
             decode(text, (100, 100))
         if kind == "depth":
             assert decode(text, (150, 600)).shape == (150, 600)  # as many floats: a payload of that shape
+
+
+def test_the_frame_memory_is_off_outside_the_in_process_bundle(monkeypatch):
+    monkeypatch.setattr(g.RECENT, "size", 0)
+    g.RECENT.clear()
+    g.encode_depth(np.ones((4, 4)))
+    assert g.RECENT._items == {}  # nothing kept, nothing copied
 
 
 def test_decoders_reject_bad_payloads():

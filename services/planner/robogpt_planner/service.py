@@ -37,7 +37,6 @@ class Batcher:
         self.max_batch = max_batch
         self._waiting: list[tuple[PlanRequest, asyncio.Future]] = []
         self._busy = False
-        self.batches: list[int] = []  # sizes, for the benchmark and the tests
 
     async def plan(self, request: PlanRequest) -> tuple[BackendPlan, int]:
         """The plan and the size of the batch it went in."""
@@ -52,7 +51,6 @@ class Batcher:
         try:
             while self._waiting:
                 batch, self._waiting = self._waiting[:self.max_batch], self._waiting[self.max_batch:]
-                self.batches.append(len(batch))
                 try:
                     if len(batch) == 1:
                         results: list = [await _one(self.backend, batch[0][0])]

@@ -73,10 +73,16 @@ class _InProcessService:
         return await self._call(request)
 
 
+IN_PROCESS_FRAMES = 12  # a step's frame, and the held-object copy of it, for a few steps
+
+
 class InProcessFactory:
     """Builds the services once (models load once) and hands out bundles for a perception backend."""
 
     def __init__(self, redis_url: str, *, key_prefix: str = "robogpt:agent:perception:") -> None:
+        from robogpt_shared import geometry
+
+        geometry.RECENT.size = IN_PROCESS_FRAMES  # frames encoded here are decoded here: keep them
         self.redis_url = redis_url
         self.key_prefix = key_prefix
         self._cache: dict[str, Any] = {}
