@@ -43,7 +43,10 @@ def service_env(spec: ServiceSpec, *, hosts: dict[str, str], ports: dict[str, in
 
 def worker_env(*, hosts: dict[str, str], ports: dict[str, int], redis_url: str) -> dict[str, str]:
     """The environment an episode worker (`robogpt worker`) is started with."""
-    env = service_env(WORKER_OF, hosts=hosts, ports=ports, redis_url=redis_url)
-    for key in ("HOST", "PORT"):
-        env.pop(f"{WORKER_OF.env_prefix}{key}")
-    return env
+    return as_worker_env(service_env(WORKER_OF, hosts=hosts, ports=ports, redis_url=redis_url))
+
+
+def as_worker_env(orchestrator_env: dict[str, str]) -> dict[str, str]:
+    """The orchestrator's environment less what only a server needs (its host and port)."""
+    server = {f"{WORKER_OF.env_prefix}HOST", f"{WORKER_OF.env_prefix}PORT"}
+    return {k: v for k, v in orchestrator_env.items() if k not in server}

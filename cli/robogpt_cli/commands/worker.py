@@ -44,6 +44,7 @@ def join_local_stack(consumer: str) -> bool:
     import os
 
     from robogpt_cli.launcher import join_stack, state_dir
+    from robogpt_cli.stack import as_worker_env
 
     if os.environ.get("ORCHESTRATOR_REDIS_URL"):
         return False
@@ -51,7 +52,6 @@ def join_local_stack(consumer: str) -> bool:
     orchestrator = next((p for p in state.processes if p.name == "orchestrator"), None) if state else None
     if orchestrator is None:
         return False
-    for key, value in orchestrator.env.items():
-        if key not in ("ORCHESTRATOR_HOST", "ORCHESTRATOR_PORT"):
-            os.environ.setdefault(key, value)
+    for key, value in as_worker_env(orchestrator.env).items():
+        os.environ.setdefault(key, value)
     return True

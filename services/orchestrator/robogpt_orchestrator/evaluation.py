@@ -311,13 +311,14 @@ SETTING_KEYS = tuple(FULL)
 def check_rows(rows: list[dict[str, Any]], names: list[str]) -> None:
     """Refuses rows of `names` whose recorded options are not the ablation's options today (a folder
     from before a definition changed: resuming or tabling it would mix two settings under one name)."""
-    for name in names:
-        want = {k: ablation_options(name)[k] for k in SETTING_KEYS}
-        for r in rows:
-            got = r.get("options")
-            if r["ablation"] == name and got is not None and {k: got.get(k) for k in SETTING_KEYS} != want:
-                raise StaleResults(f"{r['key']!r} under {name!r} ran with {({k: got.get(k) for k in SETTING_KEYS})},"
-                                   f" but {name!r} is now {want}: use another --out")
+    want = {name: {k: ablation_options(name)[k] for k in SETTING_KEYS} for name in names}
+    for r in rows:
+        if r["ablation"] not in want or r.get("options") is None:
+            continue
+        got = {k: r["options"].get(k) for k in SETTING_KEYS}
+        if got != want[r["ablation"]]:
+            raise StaleResults(f"{r['key']!r} under {r['ablation']!r} ran with {got}, but {r['ablation']!r} is now "
+                               f"{want[r['ablation']]}: use another --out")
 
 
 def done_keys(rows: list[dict[str, Any]]) -> set[tuple[str, str]]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import redis.asyncio as aioredis
 from redis.exceptions import ResponseError
 
@@ -24,8 +26,6 @@ async def ensure_group(redis: aioredis.Redis, prefix: str) -> None:
 async def trim_queue(redis: aioredis.Redis, prefix: str, *, keep_ms: int) -> int:
     """Drops the entries that are both acknowledged and older than `keep_ms` (XTRIM MINID below the
     oldest pending entry and the recent window); how many went."""
-    import time
-
     key = queue_key(prefix)
     floor = int(time.time() * 1000) - keep_ms
     pending = await redis.xpending(key, WORKER_GROUP)

@@ -18,7 +18,7 @@ from robogpt_replan.backends import Query
 from robogpt_replan.embedder import SentenceEmbedder
 from robogpt_replan.lexicon import split_name
 from robogpt_replan.roles import failures
-from robogpt_replan.service import ReplanService
+from robogpt_replan.service import ReplanService, most_similar_able
 
 
 class ReplanCase(BaseModel):
@@ -138,8 +138,7 @@ def best_able(service: ReplanService, cases: Sequence[ReplanCase], ranker: Ranke
         query = service.query(request)
         ranked = rank(query)
         needs = service.needs(request, query)
-        able = [(t, s) for t, s in ranked if not failures(t, needs)]
-        out.append(able[0] if able else (None, 0.0))
+        out.append(most_similar_able(ranked, {t: failures(t, needs) for t, _ in ranked}))
     return out
 
 

@@ -44,6 +44,11 @@ def rewrite_plan(plan: Sequence[PlanStep], target: str, replacement: str) -> tup
     return out, changed
 
 
+def most_similar_able(ranked: Sequence[tuple[str, float]], fails: dict[str, list[str]]) -> tuple[str | None, float]:
+    """The first of `ranked` (best first) that fails no role check, with its similarity; (None, 0.0)."""
+    return next(((t, s) for t, s in ranked if not fails[t]), (None, 0.0))
+
+
 class ReplanService:
     def __init__(
         self,
@@ -142,11 +147,8 @@ class ReplanService:
         if strategy is ReplanStrategy.LLM:
             ok = decision.replacement is not None and not fails.get(decision.replacement)
             return (decision.replacement if ok else None), decision.similarity
-        able = [(t, s) for t, s in decision.ranked if not fails[t]]
-        if not able:
-            return None, 0.0
-        best, score = able[0]
-        return (best if score >= threshold else None), score
+        best, score = most_similar_able(decision.ranked, fails)
+        return (best if best is not None and score >= threshold else None), score
 
     async def replan_batch(self, request: ReplanBatchRequest) -> ReplanBatchResponse:
         start = time.perf_counter()
