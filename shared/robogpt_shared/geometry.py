@@ -182,7 +182,7 @@ class _Recent:
     the decode skips base64 and PNG. A text from anywhere else is decoded as usual. What a hit
     returns equals what decoding the text returns (tests/perception/test_geometry.py). Off (size 0)
     unless a process wires the services together in it: the in-process bundle
-    (robogpt_orchestrator.agent.downstream.InProcessFactory) turns it on; a service behind HTTP
+    (robogpt_cli.inprocess.InProcessFactory) turns it on; a service behind HTTP
     never decodes its own frames, so there it would only cost copies."""
 
     def __init__(self, size: int = 0) -> None:

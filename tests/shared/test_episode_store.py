@@ -20,6 +20,7 @@ async def store(redis_url):
 
 
 def new_state(**kw) -> EpisodeState:
+    kw.setdefault("task", {"kind": "alfred", "trajectory": "valid_seen/x/y"})
     return EpisodeState(episode_id=kw.pop("episode_id", uuid.uuid4().hex), instruction="put a mug in the sink", **kw)
 
 

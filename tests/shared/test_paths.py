@@ -20,7 +20,7 @@ def test_the_checkout_data_folder_or_the_variable(monkeypatch, tmp_path):
 
 
 def test_services_read_the_variable_at_start(tmp_path):
-    code = ("from robogpt_simulator.dataset import DEFAULT_DIR; from robogpt_orchestrator.settings import REPO_DATA; "
+    code = ("from robogpt_shared.alfred import DEFAULT_DIR; from robogpt_orchestrator.settings import REPO_DATA; "
             "print(DEFAULT_DIR, REPO_DATA)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={"PATH": "/usr/bin:/bin", DATA_ENV: str(tmp_path)}).stdout.split()

@@ -3,10 +3,13 @@
 Errors come back as the classes of robogpt_shared.contracts.perception (`UnknownEpisode`,
 `InvalidImage`, `FrameShapeMismatch`, `InvalidDepth`, `PoseOffMap`, `MapConflict`, ...).
 Reads and deletes are retried on 502/503/504; a frame is not (it would extend the path twice).
+`backends()` is `GET /backends`: every registered backend, installed there or not, and the active one.
+The in-process client (robogpt_perception.inprocess.InProcessPerceptionClient) has the same methods.
 """
 
 from __future__ import annotations
 
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.perception import (
     CreateMapRequest,
     CreateMapResponse,
@@ -67,3 +70,6 @@ class PerceptionClient(ServiceClient):
     async def delete_map(self, episode_id: str) -> DeleteMapResponse:
         return await self.request("DELETE", f"/episodes/{episode_id}/map", response_model=DeleteMapResponse,
                                   idempotent=True)
+
+    async def backends(self) -> BackendListResponse:
+        return await self.request("GET", "/backends", response_model=BackendListResponse, idempotent=True)

@@ -1,12 +1,14 @@
-"""Typed async client of the Re-Plan service (`POST /replan`, `POST /replan/batch`).
+"""Typed async client of the Re-Plan service (`POST /replan`, `POST /replan/batch`, `GET /backends`).
 
-Re-Plan is a pure function of its request, so both calls are retried on 502/503/504 and
+Re-Plan is a pure function of its request, so every call is retried on 502/503/504 and
 connection errors. Errors come back as the classes of robogpt_shared.contracts.replan
-(`UnknownCandidateType`, `ModelNotReady`, `LLMUnavailable`, ...).
+(`UnknownCandidateType`, `ModelNotReady`, `LLMUnavailable`, ...). The in-process client
+(robogpt_replan.inprocess.InProcessReplanClient) has the same methods.
 """
 
 from __future__ import annotations
 
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.replan import (
     ReplanBatchRequest,
     ReplanBatchResponse,
@@ -26,3 +28,6 @@ class ReplanClient(ServiceClient):
         return await self.request(
             "POST", "/replan/batch", json=request, response_model=ReplanBatchResponse, idempotent=True
         )
+
+    async def backends(self) -> BackendListResponse:
+        return await self.request("GET", "/backends", response_model=BackendListResponse, idempotent=True)

@@ -7,6 +7,7 @@
     GET    /episodes/{id}/topdown.png                 -> PNG bytes
     DELETE /episodes/{id}
     GET    /trajectories/{split}                      -> TrajectoryListResponse
+    GET    /backends                                  -> BackendListResponse
 
 Reading calls are retried on 502/503/504; reset and step are not (a step is not idempotent).
 Errors come back as the classes of robogpt_shared.contracts.simulator (`InvalidAction`,
@@ -16,6 +17,7 @@ Errors come back as the classes of robogpt_shared.contracts.simulator (`InvalidA
 
 from __future__ import annotations
 
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.simulator import (
     Action,
     GoalResponse,
@@ -57,3 +59,6 @@ class SimulatorClient(ServiceClient):
     async def trajectories(self, split: str) -> TrajectoryListResponse:
         return await self.request("GET", f"/trajectories/{split}", response_model=TrajectoryListResponse,
                                   idempotent=True)
+
+    async def backends(self) -> BackendListResponse:
+        return await self.request("GET", "/backends", response_model=BackendListResponse, idempotent=True)

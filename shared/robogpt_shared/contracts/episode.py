@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from datetime import UTC, datetime
 from enum import StrEnum
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import Field
 
@@ -74,6 +74,37 @@ class EpisodeFailure(Contract):
     message: str
 
 
+class AlfredTask(Contract):
+    """An ALFRED trajectory: by id (`valid_seen/<task_folder>/<trial>`) or a file in a data folder."""
+
+    kind: Literal["alfred"] = "alfred"
+    trajectory: str | None = Field(default=None, min_length=1, max_length=512)
+    file: str | None = Field(default=None, min_length=1, max_length=1024)
+    annotation: int = Field(default=0, ge=0, le=16)
+
+
+class ProceduralTask(Contract):
+    """A generated episode; `spec` follows the simulator's procedural-episode contract."""
+
+    kind: Literal["procedural"] = "procedural"
+    spec: dict[str, Any]
+
+
+REFERENCE_PLANNER = "reference"  # the planner backend that is an ALFRED task's own reference plan (no planner)
+
+
+class EpisodeOptions(Contract):
+    planner_backend: str = Field(default="robo", min_length=1, max_length=64)
+    perception_backend: Literal["gt", "learned", "ultralytics"] = "gt"  # what the perception service serves
+    replan: bool = True
+    max_steps: int = Field(default=1000, ge=1, le=1000)
+    max_failures: int = Field(default=10, ge=1, le=10)
+    seed: int = Field(default=0, ge=0, le=2**31 - 1)
+
+
+TaskSpec = Annotated[AlfredTask | ProceduralTask, Field(discriminator="kind")]
+
+
 class EpisodeState(Contract):
     schema_version: Literal[1] = EPISODE_SCHEMA_VERSION
     episode_id: str = Field(min_length=1, max_length=128)
@@ -81,8 +112,8 @@ class EpisodeState(Contract):
     status: EpisodeStatus = EpisodeStatus.QUEUED
     instruction: str
     step_instructions: list[str] = Field(default_factory=list)
-    task: dict[str, Any] = Field(default_factory=dict)
-    options: dict[str, Any] = Field(default_factory=dict)
+    task: TaskSpec
+    options: EpisodeOptions = Field(default_factory=EpisodeOptions)
     plan: list[PlanStep] = Field(default_factory=list)
     step_index: int = Field(default=0, ge=0)
     steps_taken: int = Field(default=0, ge=0)

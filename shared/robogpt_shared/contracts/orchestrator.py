@@ -8,41 +8,20 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, StringConstraints
 
 from robogpt_shared.contracts.base import Contract
-from robogpt_shared.contracts.episode import (
+from robogpt_shared.contracts.episode import (  # noqa: F401 - the task and options models are the API's too
+    AlfredTask,
     EpisodeFailure,
     EpisodeMetrics,
+    EpisodeOptions,
     EpisodeStatus,
+    ProceduralTask,
     ReplanRecord,
+    TaskSpec,
 )
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound
 
 Instruction = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=2000)]
-
-
-class AlfredTask(Contract):
-    """An ALFRED trajectory: by id (`valid_seen/<task_folder>/<trial>`) or a file in a data folder."""
-
-    kind: Literal["alfred"] = "alfred"
-    trajectory: str | None = Field(default=None, min_length=1, max_length=512)
-    file: str | None = Field(default=None, min_length=1, max_length=1024)
-    annotation: int = Field(default=0, ge=0, le=16)
-
-
-class ProceduralTask(Contract):
-    """A generated episode; `spec` follows the simulator's procedural-episode contract."""
-
-    kind: Literal["procedural"] = "procedural"
-    spec: dict[str, Any]
-
-
-class EpisodeOptions(Contract):
-    planner_backend: str = Field(default="robo", min_length=1, max_length=64)
-    perception_backend: Literal["gt", "learned"] = "gt"
-    replan: bool = True
-    max_steps: int = Field(default=1000, ge=1, le=1000)
-    max_failures: int = Field(default=10, ge=1, le=10)
-    seed: int = Field(default=0, ge=0, le=2**31 - 1)
 
 
 class CreateEpisodeRequest(Contract):
@@ -51,7 +30,7 @@ class CreateEpisodeRequest(Contract):
 
     instruction: Instruction
     step_instructions: list[Instruction] | None = Field(default=None, max_length=64)
-    task: Annotated[AlfredTask | ProceduralTask, Field(discriminator="kind")]
+    task: TaskSpec
     options: EpisodeOptions = Field(default_factory=EpisodeOptions)
 
 
@@ -65,8 +44,8 @@ class EpisodeResponse(Contract):
     status: EpisodeStatus
     instruction: str
     step_instructions: list[str]
-    task: dict[str, Any]
-    options: dict[str, Any]
+    task: TaskSpec
+    options: EpisodeOptions
     plan: list[PlanStep]
     step_index: int
     current_subgoal: PlanStep | None
@@ -121,6 +100,13 @@ class UnknownPlannerBackend(InvalidInput):
     """`options.planner_backend` is neither `reference` nor one the planner has registered."""
 
     code = "unknown_planner_backend"
+
+
+class PerceptionBackendUnavailable(InvalidInput):
+    """The episode asks for a perception backend the stack's perception service does not serve (over
+    HTTP it serves one, its PERCEPTION_BACKEND): refused, never silently run on another."""
+
+    code = "perception_backend_unavailable"
 
 
 class PlanRejected(InvalidInput):

@@ -2,9 +2,10 @@
 
 Gymnasium's lifecycle with AI2-THOR's vocabulary: `reset` returns an `Observation`, `step(Action)`
 returns a `StepResult` with `action_success` / `error_message` (a failed physical action is data) and
-`terminated` (the agent said Stop) / `truncated` (1000 steps or 10 failed actions). A malformed
-action raises `InvalidAction` (422). Frames travel as base64 (PNG for RGB and 16-bit instance
-segmentation, little-endian float32 metres for depth) per robogpt_shared.geometry.
+`terminated` (the agent said Stop) / `truncated` (the reset's `max_steps` steps or `max_failures`
+failed actions: ALFRED's 1000 and 10, by default and at most). A malformed action raises
+`InvalidAction` (422). Frames travel as base64 (PNG for RGB and 16-bit instance segmentation,
+little-endian float32 metres for depth) per robogpt_shared.geometry.
 """
 
 from __future__ import annotations
@@ -196,6 +197,10 @@ class ResetRequest(Contract):
     seed: int | None = Field(None, ge=0, le=2**32 - 1)
     render: bool = True
     frame_size: int = Field(300, ge=32, le=600)
+    # the episode's limits (the simulator alone enforces them): ALFRED's 1000 steps and 10 failed
+    # actions at most; past either the episode is truncated and a further step is EpisodeOver
+    max_steps: int = Field(1000, ge=1, le=1000)
+    max_failures: int = Field(10, ge=1, le=10)
 
 
 class ResetResponse(Contract):

@@ -42,12 +42,38 @@ from robogpt_shared.kit.settings import INTERNAL_TOKEN_HEADER, ServiceSettings
 REQUEST_ID_HEADER = "X-Request-ID"
 HEALTH_PATHS = frozenset({"/livez", "/readyz", "/metrics"})
 OPEN_PATHS = HEALTH_PATHS | {"/openapi.json", "/docs", "/redoc"}
+PUBLIC_OPEN_PATHS = frozenset({"/livez", "/readyz"})  # with an API token, even docs and metrics need it
 log = logging.getLogger("robogpt.kit")
 
 
-def _error_response(exc: ServiceError) -> JSONResponse:
-    headers = {"Retry-After": str(exc.retry_after)} if exc.retry_after else None
-    return JSONResponse(exc.envelope(request_id_var.get()), status_code=exc.status, headers=headers)
+def _error_response(exc: ServiceError, headers: dict[str, str] | None = None) -> JSONResponse:
+    headers = dict(headers or {}) | ({"Retry-After": str(exc.retry_after)} if exc.retry_after else {})
+    return JSONResponse(exc.envelope(request_id_var.get()), status_code=exc.status, headers=headers or None)
+
+
+def _bearer(request: Request) -> str:
+    auth = request.headers.get("authorization", "")
+    return auth[7:] if auth.lower().startswith("bearer ") else request.headers.get("x-api-token", "")
+
+
+def _guard(internal_token: str | None, api_token: str | None) -> Callable[[Request], Response | None]:
+    """The one auth check: the stack's internal token (`X-Internal-Token`, health and docs open), or
+    a public API token (`Authorization: Bearer` or `X-API-Token`; only /livez and /readyz open).
+    Returns the 401 envelope for a request that lacks it, None for one that may pass."""
+    internal = internal_token.encode() if internal_token else None
+    public = api_token.encode() if api_token else None
+
+    def refuse(request: Request) -> Response | None:
+        path = request.url.path
+        if internal is not None and path not in OPEN_PATHS and not secrets.compare_digest(
+                request.headers.get(INTERNAL_TOKEN_HEADER, "").encode(), internal):
+            return _error_response(Unauthorized(f"an internal service: send {INTERNAL_TOKEN_HEADER}"))
+        if public is not None and path not in PUBLIC_OPEN_PATHS and not secrets.compare_digest(
+                _bearer(request).encode(), public):
+            return _error_response(Unauthorized("a valid API token is required"), {"WWW-Authenticate": "Bearer"})
+        return None
+
+    return refuse
 
 
 def _known(exc: Exception) -> ServiceError | None:
@@ -133,9 +159,11 @@ def create_service_app(
     shutdown: Callable[[], Awaitable[None]] | None = None,
     description: str = "",
     internal: bool = True,
+    api_token: str | None = None,
 ) -> FastAPI:
     """`internal`: a service only the stack calls (all but the orchestrator); with
-    `settings.internal_token` set, it answers only requests carrying that token."""
+    `settings.internal_token` set, it answers only requests carrying that token. `api_token`: a
+    public service's token, needed by every route but /livez and /readyz."""
     configure_logging(name, settings.log_level)
     startup_task = StartupTask(f"{name}-startup", startup) if startup else None
     checks = list(readiness) + ([startup_task.as_check()] if startup_task else [])
@@ -166,7 +194,7 @@ def create_service_app(
     app.state.metrics_registry = registry  # services add their own collectors here
 
     app.add_middleware(_BodyLimit, limit=settings.max_body_bytes)  # inside the request context below
-    expected = settings.internal_token.encode() if internal and settings.internal_token else None
+    refuse = _guard(settings.internal_token if internal else None, api_token)
 
     @app.middleware("http")
     async def request_context(request: Request, call_next: Callable[[Request], Awaitable[Response]]) -> Response:
@@ -175,11 +203,7 @@ def create_service_app(
         start = time.perf_counter()
         try:
             try:
-                if expected is not None and request.url.path not in OPEN_PATHS and not secrets.compare_digest(
-                        request.headers.get(INTERNAL_TOKEN_HEADER, "").encode(), expected):
-                    response = _error_response(Unauthorized(f"an internal service: send {INTERNAL_TOKEN_HEADER}"))
-                else:
-                    response = await call_next(request)
+                response = refuse(request) or await call_next(request)
             except Exception as exc:  # an unhandled bug: still the envelope, with this request's id
                 known = _known(exc)
                 if known is None:

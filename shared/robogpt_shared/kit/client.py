@@ -52,6 +52,17 @@ class ServiceClient:
     async def __aexit__(self, *exc: object) -> None:
         await self.aclose()
 
+    async def warmup(self) -> None:
+        """Nothing to load on this side: the service warms itself up (kit.lifecycle.Lifecycle)."""
+
+    async def ready(self) -> bool:
+        """Whether the service's `/readyz` answers ok now."""
+        try:
+            response = await self._http.get("/readyz")
+        except httpx.HTTPError:
+            return False
+        return response.status_code == 200
+
     async def aclose(self) -> None:
         await self._http.aclose()
 

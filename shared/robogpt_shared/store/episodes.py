@@ -139,6 +139,13 @@ class EpisodeStore:
         raws = await self.redis.lrange(self._steps_key(episode_id), start, stop)
         return [StepRecord.model_validate_json(r) for r in raws]
 
+    async def count_steps(self, episode_id: str) -> int:
+        return int(await self.redis.llen(self._steps_key(episode_id)))
+
+    async def clear_steps(self, episode_id: str) -> None:
+        """Drops the step records (a restarted attempt records afresh)."""
+        await self.redis.delete(self._steps_key(episode_id))
+
     async def list(self, *, before: datetime | None = None, limit: int = 50) -> list[EpisodeState]:
         """Newest first; `before` pages back from a creation time. Expired ids are dropped lazily."""
         high = f"({before.timestamp()}" if before else "+inf"
