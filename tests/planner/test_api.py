@@ -2,6 +2,7 @@
 
 import time
 
+import pytest
 from fastapi.testclient import TestClient
 from robogpt_planner.main import create_app
 from robogpt_planner.settings import PlannerSettings
@@ -105,15 +106,68 @@ def test_broken_template_parameters_mean_not_ready(tmp_path):
         error(c.post("/plan", json={"instruction": SOAP}), 503, "backend_unavailable")
 
 
-def test_backend_with_missing_libraries_is_left_out(monkeypatch):
+def _registry_with(**requires):
+    """The real entries, with `requires` of some replaced (a module that is not installed here)."""
+    from robogpt_planner.registry import BACKENDS
+    from robogpt_shared.kit.registry import Registry
+
+    reg = Registry("planner")
+    for e in BACKENDS:
+        reg.register(e.name, e.target, requires=requires.get(e.name, e.requires), summary=e.summary)
+    return reg
+
+
+def test_backend_whose_modules_are_missing_is_listed_not_ready_and_answers_503(monkeypatch):
     from robogpt_planner import registry
 
-    def broken(settings):
-        raise ImportError("No module named 'torch'")
+    monkeypatch.setattr(registry, "BACKENDS", _registry_with(hf=("robogpt_no_such_module",)))
+    settings = PlannerSettings(backends=["template", "hf"], default_backend="template")
+    c = ready_client(create_app(settings))
+    try:
+        info = {b["name"]: b for b in c.get("/backends").json()["backends"]}
+        assert list(info) == ["template", "hf"]
+        assert info["hf"]["ready"] is False and info["hf"]["default"] is False
+        assert info["hf"]["detail"] == "not installed: robogpt_no_such_module"
+        r = c.post("/plan", json={"instruction": SOAP, "backend": "hf"})
+        error(r, 503, "backend_unavailable")
+        assert "not installed: robogpt_no_such_module" in r.json()["error"]["message"]
+        batch = c.post("/plan/batch", json={"items": [{"instruction": SOAP}], "backend": "hf"}).json()
+        assert batch["results"][0]["error"]["code"] == "backend_unavailable"
+        assert c.post("/plan", json={"instruction": SOAP}).status_code == 200
+    finally:
+        c.__exit__(None, None, None)
 
-    monkeypatch.setitem(registry.FACTORIES, "hf", broken)
-    backends = registry.build_backends(PlannerSettings(backends=["template", "hf"]))
-    assert list(backends) == ["template"]
+
+def test_missing_default_backend_falls_back_to_template(monkeypatch):
+    from robogpt_planner import registry
+
+    monkeypatch.setattr(registry, "BACKENDS", _registry_with(robo=("robogpt_no_such_module",)))
+    c = ready_client(create_app(PlannerSettings(backends=["robo", "template"], default_backend="robo")))
+    try:
+        info = {b["name"]: b for b in c.get("/backends").json()["backends"]}
+        assert info["robo"]["ready"] is False and "robogpt_no_such_module" in info["robo"]["detail"]
+        assert info["template"]["default"] is True
+        assert c.post("/plan", json={"instruction": SOAP}).json()["backend"] == "template"
+    finally:
+        c.__exit__(None, None, None)
+
+
+def test_backend_that_fails_to_import_is_listed_with_the_error():
+    from robogpt_planner.registry import MissingBackend, build_backends
+    from robogpt_shared.kit.registry import Registry
+
+    reg = Registry("planner")
+    reg.register("template", "robogpt_planner.backends.template:create")
+    reg.register("hf", "robogpt_no_such_package.backend:create")
+    backends = build_backends(PlannerSettings(backends=["template", "hf"]), reg)
+    assert list(backends) == ["template", "hf"]
+    assert isinstance(backends["hf"], MissingBackend) and not backends["hf"].is_ready()
+    assert "robogpt_no_such_package" in backends["hf"].not_ready_reason()
+
+
+def test_unknown_backend_name_in_settings_is_a_startup_error():
+    with pytest.raises(ValueError, match="unknown backends"):
+        create_app(PlannerSettings(backends=["template", "nope"]))
 
 
 def test_metrics_count_plans_by_backend_and_outcome(client):

@@ -3,10 +3,10 @@
 from pathlib import Path
 
 import pytest
-from robogpt_planner.evaluate import evaluate_match, load_records
 from robogpt_planner.match import Matcher, MatchError
-from robogpt_planner.phrases import subgoals
 from robogpt_planner.prompt import parse_subgoals
+from robogpt_planner.subgoal_text import subgoals
+from robogpt_planner.training.evaluate import evaluate_match, load_records
 from robogpt_shared.plan import read_jsonl, reference_plan
 
 ROOT = Path(__file__).resolve().parents[2]

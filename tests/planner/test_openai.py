@@ -4,12 +4,12 @@ import socket
 
 import pytest
 from robogpt_planner.main import create_app
-from robogpt_planner.phrases import subgoals
 from robogpt_planner.settings import PlannerSettings
+from robogpt_planner.subgoal_text import subgoals
 from robogpt_shared.plan import Goal, TaskType, expand
 
-from tests.support.ready import ready_client
 from tests.planner.fake_openai import FakeOpenAI
+from tests.support.ready import ready_client
 
 HEAT = "Put a warm slice of apple on the table."
 HEAT_PLAN = expand(Goal(TaskType.PICK_HEAT_THEN_PLACE, "Apple", "DiningTable", sliced=True))

@@ -6,8 +6,9 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from robogpt_planner.decode import apply_text_rules, decode_goal
 from robogpt_planner.slots import SlotModel
+from robogpt_planner.template_decode import apply_text_rules, decode_goal
+from robogpt_planner.training.fit_template import fit_slot_model
 from robogpt_shared.contracts.planner import PlanRequest, UnplannableInstruction
 from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.ontology import load_ontology
@@ -96,7 +97,7 @@ def test_decode_respects_the_ontology():
 
 def test_fit_save_load_round_trip(tmp_path):
     records = [dict(r, low_level=["go", "do it"]) for r in EXAMPLES] * 3
-    model = SlotModel.fit(records, with_steps=False)
+    model = fit_slot_model(records, with_steps=False)
     model.save(tmp_path / "m.npz")
     loaded = SlotModel.load(tmp_path / "m.npz")
     texts = ["put the apple in the trash", "look at a disc under a lamp"]
@@ -126,7 +127,7 @@ def test_spelling_and_politeness_normalisation(template):
 
 
 def test_perturbations_are_deterministic():
-    from robogpt_planner.evaluate import perturb
+    from robogpt_planner.training.evaluate import perturb
 
     text = "Put a clean bar of soap in the tub."
     assert perturb(text, "typos", 3) == perturb(text, "typos", 3)

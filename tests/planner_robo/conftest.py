@@ -5,9 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from robogpt_planner.dataset import templates
-from robogpt_planner.dataset.build import build
 from robogpt_planner.model.encoder import TextEncoder
+from robogpt_planner.training.dataset import templates
+from robogpt_planner.training.dataset.build import build
 
 ROOT = Path(__file__).resolve().parents[2]
 

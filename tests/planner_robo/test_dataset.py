@@ -7,10 +7,10 @@ import random
 from pathlib import Path
 
 import pytest
-from robogpt_planner.dataset import noise, templates
-from robogpt_planner.dataset.build import build, check
-from robogpt_planner.dataset.card import render
 from robogpt_planner.model.program import goal_from_dict
+from robogpt_planner.training.dataset import noise, templates
+from robogpt_planner.training.dataset.build import build, check
+from robogpt_planner.training.dataset.card import render
 from robogpt_shared.ontology import load_ontology
 from robogpt_shared.plan import expand_all
 
@@ -100,8 +100,8 @@ def test_build_output_loads_with_hf_datasets(tmp_path: Path) -> None:
 
 
 def test_the_held_out_multigoal_file_holds_the_held_out_goal_only_compound_and_long(tmp_path: Path) -> None:
-    from robogpt_planner.dataset import heldout
-    from robogpt_planner.model.data import is_holdout
+    from robogpt_planner.training.dataset import heldout
+    from robogpt_planner.training.examples import is_holdout
 
     ids = [f"compound/{n}" for n in range(400)]
     held = {i for i in ids if is_holdout(i, 0.02)}

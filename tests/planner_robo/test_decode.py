@@ -6,10 +6,10 @@ import numpy as np
 import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from robogpt_planner.dataset.validator import validate
-from robogpt_planner.model.decode import NoValidPlan, choose_goal, decode
+from robogpt_planner.model.constrained_decode import NoValidPlan, choose_goal, decode
 from robogpt_planner.model.network import NetConfig, PlannerNet
 from robogpt_planner.model.program import slot_sizes, vocab
+from robogpt_planner.plan_validator import validate
 from robogpt_shared.ontology import load_ontology
 from robogpt_shared.plan import TaskType
 

@@ -28,7 +28,7 @@ def tiny_lm(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_lora_trains_and_saves_a_loadable_adapter(tmp_path: Path, tiny_dataset: Path, tiny_lm: Path) -> None:
     from peft import PeftModel
-    from robogpt_planner.model.lora import LoraConfig, train_lora
+    from robogpt_planner.training.lora import LoraConfig, train_lora
     from transformers import AutoModelForCausalLM
 
     losses = []

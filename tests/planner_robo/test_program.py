@@ -5,7 +5,6 @@ from __future__ import annotations
 import random
 
 import pytest
-from robogpt_planner.dataset import templates
 from robogpt_planner.model.program import (
     END,
     IGNORE,
@@ -18,6 +17,7 @@ from robogpt_planner.model.program import (
     goal_to_dict,
     program_labels,
 )
+from robogpt_planner.training.dataset import templates
 from robogpt_shared.plan import Goal, TaskType, expand
 
 

@@ -8,18 +8,29 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from robogpt_planner.dataset.validator import validate
-from robogpt_planner.model.decode import NoValidPlan, alfred_like, decode, decode_batch, fuse, read_once
+from robogpt_planner.model.constrained_decode import (
+    NoValidPlan,
+    alfred_like,
+    decode,
+    decode_batch,
+    fuse,
+    read_once,
+)
 from robogpt_planner.model.fusion import Fusion, mix, template_prior
 from robogpt_planner.model.network import NetConfig
 from robogpt_planner.model.predictor import RoboModel, one_sentence
 from robogpt_planner.model.program import MRECEPS, TASKS, slot_sizes, vocab
 from robogpt_planner.model.reader import READER_SLOTS, ReaderConfig, SlotReader
-from robogpt_planner.model.train import TrainConfig, train
-from robogpt_planner.model.train_reader import CHECKPOINT, ReaderTrainConfig, read_reader_examples, train_reader
 from robogpt_planner.model.weights import READERS, load_readers, save_readers
+from robogpt_planner.plan_validator import validate
+from robogpt_planner.training.train import TrainConfig, train
+from robogpt_planner.training.train_reader import (
+    CHECKPOINT,
+    ReaderTrainConfig,
+    read_reader_examples,
+    train_reader,
+)
 from robogpt_shared.plan import Goal, TaskType
-
 
 
 def random_net(seed: int):

@@ -11,12 +11,12 @@ import pytest
 from fastapi.testclient import TestClient
 from robogpt_planner.backends.base import PlannerBackend
 from robogpt_planner.backends.robo import RoboBackend, create, model_input
-from robogpt_planner.dataset.validator import validate
 from robogpt_planner.main import create_app
 from robogpt_planner.model import weights
 from robogpt_planner.model.network import NetConfig
-from robogpt_planner.model.train import TrainConfig, train
+from robogpt_planner.plan_validator import validate
 from robogpt_planner.settings import PlannerSettings
+from robogpt_planner.training.train import TrainConfig, train
 from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest, UnplannableInstruction
 
 

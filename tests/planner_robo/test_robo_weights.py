@@ -8,9 +8,9 @@ import time
 
 import pytest
 from robogpt_planner.backends.robo import RoboBackend
-from robogpt_planner.dataset.validator import validate
 from robogpt_planner.model.predictor import RoboModel
 from robogpt_planner.model.weights import CONFIG, DEFAULT_DIR, WEIGHTS
+from robogpt_planner.plan_validator import validate
 from robogpt_shared.contracts.planner import PlanRequest, UnplannableInstruction
 from robogpt_shared.plan import Goal, TaskType, expand
 

@@ -7,8 +7,8 @@ import json
 from pathlib import Path
 
 import httpx
-from robogpt_planner.dataset.build import build
-from robogpt_planner.dataset.self_instruct import SelfInstruct, feedback, repair
+from robogpt_planner.training.dataset.build import build
+from robogpt_planner.training.dataset.self_instruct import SelfInstruct, feedback, repair
 from robogpt_shared.contracts.plan import parse_plan_text
 from robogpt_shared.plan import expand_all
 

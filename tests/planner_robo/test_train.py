@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 from robogpt_planner.model.network import NetConfig
 from robogpt_planner.model.predictor import RoboModel
-from robogpt_planner.model.train import CHECKPOINT, TrainConfig, train
 from robogpt_planner.model.weights import CONFIG, WEIGHTS, WeightsError, load_weights
+from robogpt_planner.training.train import CHECKPOINT, TrainConfig, train
 from safetensors.torch import load_file
 
 SMALL = NetConfig(d_model=64, n_heads=2, n_layers=1, d_ff=128, d_kv=32)

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from robogpt_planner.dataset.validator import achieves, validate
+from robogpt_planner.plan_validator import achieves, validate
 from robogpt_shared.contracts.plan import parse_plan_text
 from robogpt_shared.plan import Goal, TaskType, expand, goal_from_record, read_jsonl
 

@@ -31,15 +31,15 @@ def build(
     """Build the planning dataset and its card."""
     from rich.console import Console
     from rich.progress import Progress
-    from robogpt_planner.dataset.build import DEFAULT_COUNTS
-    from robogpt_planner.dataset.build import build as run_build
-    from robogpt_planner.dataset.card import render
+    from robogpt_planner.training.dataset.build import DEFAULT_COUNTS
+    from robogpt_planner.training.dataset.build import build as run_build
+    from robogpt_planner.training.dataset.card import render
 
     console = Console()
     counts = {k: int(v * scale) for k, v in DEFAULT_COUNTS.items()}
     extra, gen = [], None
     if llm_url and self_instruct > 0:
-        from robogpt_planner.dataset.self_instruct import SelfInstruct
+        from robogpt_planner.training.dataset.self_instruct import SelfInstruct
 
         gen = SelfInstruct(llm_url, llm_model, seed=seed)
         extra = gen.examples(self_instruct, alfred)

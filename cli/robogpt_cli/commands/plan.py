@@ -41,22 +41,22 @@ def eval_(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Print HLP ACC overall and per task type / category, step accuracy, confusion and latency."""
-    from robogpt_planner.evaluate import (
+    from robogpt_planner.main import build_service
+    from robogpt_planner.registry import BACKENDS
+    from robogpt_planner.settings import PlannerSettings
+    from robogpt_planner.training.evaluate import (
         PERTURBATIONS,
         evaluate,
         load_records,
     )
-    from robogpt_planner.main import build_service
-    from robogpt_planner.registry import FACTORIES
-    from robogpt_planner.settings import PlannerSettings
     from robogpt_shared.kit.errors import ServiceError
     from robogpt_shared.plan import PlanError
 
     if perturb is not None and perturb not in PERTURBATIONS:
         raise typer.BadParameter(f"one of {', '.join(PERTURBATIONS)}", param_hint="--perturb")
 
-    if backend is not None and backend not in FACTORIES:
-        raise typer.BadParameter(f"unknown backend {backend!r}; known: {', '.join(sorted(FACTORIES))}",
+    if backend is not None and backend not in BACKENDS:
+        raise typer.BadParameter(f"unknown backend {backend!r}; known: {', '.join(sorted(BACKENDS.names()))}",
                                  param_hint="--backend")
     try:
         records = load_records(file, limit)
@@ -117,8 +117,8 @@ def match(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Measure the Match stage alone: labelled subgoals ({subgoals, steps} per record) → canonical steps."""
-    from robogpt_planner.evaluate import evaluate_match, load_records
     from robogpt_planner.match import Matcher
+    from robogpt_planner.training.evaluate import evaluate_match, load_records
 
     embed = None
     if embeddings:

@@ -55,7 +55,7 @@ def planner(
                 console.print(f"step {step}/{total} loss {loss:.4f}")
 
         if lora:
-            from robogpt_planner.model.lora import LoraConfig, train_lora
+            from robogpt_planner.training.lora import LoraConfig, train_lora
 
             if not hf_model:
                 raise typer.BadParameter("--lora needs --hf-model", param_hint="--hf-model")
@@ -63,13 +63,13 @@ def planner(
                                 max_steps=max_steps or None, threads=threads), progress=tick)
             console.print(f"LoRA adapter: {result}")
             return
-        from robogpt_planner.model.train import TrainConfig, train
+        from robogpt_planner.training.train import TrainConfig, train
 
         cfg = TrainConfig(seed=seed, epochs=epochs, batch_size=batch_size, lr=lr, threads=threads,
                           max_steps=max_steps or None)
         result = train(data, cache, out, work, cfg=cfg, resume=resume, log=console.print, progress=tick)
         console.print(f"{result.steps} steps in {result.seconds:.0f} s, loss {result.final_loss:.4f}; weights in {out}")
-        from robogpt_planner.model.train_reader import ReaderTrainConfig, train_readers
+        from robogpt_planner.training.train_reader import ReaderTrainConfig, train_readers
 
         kinds = (("goal",) if goal_reader else ()) + (("steps",) if readers else ())
         if kinds:

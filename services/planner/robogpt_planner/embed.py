@@ -16,7 +16,7 @@ import numpy as np
 from robogpt_shared.ontology import load_ontology
 
 from robogpt_planner.lexicon import ALIASES
-from robogpt_planner.phrases import words
+from robogpt_planner.type_names import words
 
 _MODEL_LOCK = threading.Lock()
 

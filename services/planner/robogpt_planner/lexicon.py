@@ -13,7 +13,7 @@ from functools import cache
 
 from robogpt_shared.ontology import load_ontology
 
-from robogpt_planner.phrases import words
+from robogpt_planner.type_names import words
 
 ALIASES: dict[str, list[str]] = {
     "Fridge": ["refrigerator", "fridge", "freezer", "icebox", "cooler"],

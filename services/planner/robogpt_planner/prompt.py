@@ -34,7 +34,7 @@ from typing import Any
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.contracts.planner import PlanRequest
 
-from robogpt_planner.phrases import subgoals as render_subgoals
+from robogpt_planner.subgoal_text import subgoals as render_subgoals
 
 SYSTEM = (
     "You are RoboPlanner, the task planner of a household robot in AI2-THOR / ALFRED rooms. "

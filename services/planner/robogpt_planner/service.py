@@ -112,6 +112,11 @@ class PlannerService:
         await asyncio.gather(*(one(n, b) for n, b in self.backends.items()))
         self._warmed.set()
 
+    @property
+    def warmed_up(self) -> bool:
+        """Whether `warmup()` has run: every backend warmed, or failed and said why."""
+        return self._warmed.is_set()
+
     async def aclose(self) -> None:
         for backend in self.backends.values():
             close = getattr(backend, "aclose", None)  # optional: backends holding connections

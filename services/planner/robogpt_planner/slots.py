@@ -3,20 +3,19 @@
 One TF-IDF feature space (word 1-2-grams + character 3-5-grams within words, so typos and case
 still match) and one linear SVM per slot (`task_type`, `object`, `parent`, `mrecep`, `toggle`,
 `sliced`), trained on ALFRED train. `SlotModel.scores(texts)` gives every class's decision value
-per slot; `decode.py` picks the best *consistent* combination.
+per slot; `template_decode.py` picks the best *consistent* combination.
 
 Fitting takes about a minute on two cores, so the fitted parameters are shipped
 (`robogpt_planner/data/template_{goal,steps}.npz`, float16 weights, no pickle) and rebuilt with
-`python -m robogpt_planner.fit_template`. `fingerprint` ties a file to the training data it came from.
+`python -m robogpt_planner.training.fit_template`, whose `fingerprint` (in the file's meta) ties a
+file to the training data it came from.
 """
 
 from __future__ import annotations
 
 import difflib
-import hashlib
 import json
 import re
-import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -30,7 +29,7 @@ from sklearn.feature_extraction.text import TfidfVectorizer
 SLOTS = ("task_type", "object", "parent", "mrecep", "toggle", "sliced")
 NONE = "None"
 FORMAT = "robogpt-template-slots/1"
-_VECTORIZERS: dict[str, dict[str, Any]] = {
+VECTORIZERS: dict[str, dict[str, Any]] = {
     "word": {"analyzer": "word", "ngram_range": (1, 2), "min_df": 2},
     "char": {"analyzer": "char_wb", "ngram_range": (3, 5), "min_df": 5},
 }
@@ -109,15 +108,8 @@ def model_text(instruction: str, steps: Sequence[str] | None = None, *, roles: b
     return text
 
 
-def slot_label(record: Mapping[str, Any], slot: str) -> str:
-    value = record.get(slot)
-    if slot == "sliced":
-        return str(bool(value))
-    return str(value) if value else NONE
-
-
-def _vectorizer(kind: str, vocabulary: dict[str, int] | None = None) -> TfidfVectorizer:
-    params = dict(_VECTORIZERS[kind])
+def vectorizer(kind: str, vocabulary: dict[str, int] | None = None) -> TfidfVectorizer:
+    params = dict(VECTORIZERS[kind])
     if vocabulary is not None:
         params.pop("min_df")
     return TfidfVectorizer(sublinear_tf=True, lowercase=True, dtype=np.float32, vocabulary=vocabulary, **params)
@@ -183,35 +175,7 @@ class SlotModel:
             for i in range(len(texts))
         ]
 
-    # --- fit / save / load ---------------------------------------------------------------------
-
-    @classmethod
-    def fit(cls, records: Sequence[Mapping[str, Any]], *, with_steps: bool, c: float = 0.5) -> SlotModel:
-        from sklearn.svm import LinearSVC
-
-        start = time.perf_counter()
-        texts = [model_text(r["instruction"], r.get("low_level") if with_steps else None) for r in records]
-        vectorizers = {k: _vectorizer(k) for k in _VECTORIZERS}
-        for v in vectorizers.values():
-            v.fit(texts)
-        model = cls(vectorizers, {}, {})
-        x = model.features(texts)
-        for slot in SLOTS:
-            y = np.array([slot_label(r, slot) for r in records])
-            svm = LinearSVC(C=c, tol=1e-3).fit(x, y)
-            coef, intercept = svm.coef_, svm.intercept_
-            if coef.shape[0] == 1:  # binary: LinearSVC gives one row for classes_[1]
-                coef, intercept = np.vstack([-coef, coef]), np.concatenate([-intercept, intercept])
-            model.heads[slot] = SlotHead([str(k) for k in svm.classes_], coef.astype(np.float32), intercept)
-        model.meta = {
-            "format": FORMAT,
-            "with_steps": with_steps,
-            "n_train": len(records),
-            "train_fingerprint": fingerprint(records),
-            "C": c,
-            "fit_seconds": round(time.perf_counter() - start, 1),
-        }
-        return model
+    # --- save / load (fitting: robogpt_planner.training.fit_template) ------------------------
 
     def save(self, path: str | Path) -> None:
         arrays: dict[str, np.ndarray] = {"meta": np.array(json.dumps(self.meta))}
@@ -232,9 +196,9 @@ class SlotModel:
             if meta.get("format") != FORMAT:
                 raise ValueError(f"{path}: not a {FORMAT} file")
             vectorizers = {}
-            for kind in _VECTORIZERS:
+            for kind in VECTORIZERS:
                 terms = z[f"vocab_{kind}"].tolist()
-                v = _vectorizer(kind, {t: i for i, t in enumerate(terms)})
+                v = vectorizer(kind, {t: i for i, t in enumerate(terms)})
                 v.idf_ = z[f"idf_{kind}"].astype(np.float64)
                 vectorizers[kind] = v
             heads = {
@@ -256,13 +220,3 @@ def read_scores(models: Mapping[bool, SlotModel],
             for i, sc in zip(idx, scores, strict=True):
                 out[i] = sc
     return out
-
-
-def fingerprint(records: Sequence[Mapping[str, Any]]) -> str:
-    """A short hash of the training texts and labels (which data a shipped model was fitted on)."""
-    h = hashlib.sha256()
-    for r in records:
-        h.update(r["instruction"].encode())
-        for s in SLOTS:
-            h.update(slot_label(r, s).encode())
-    return h.hexdigest()[:16]

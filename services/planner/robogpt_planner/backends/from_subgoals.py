@@ -7,13 +7,28 @@ make the instruction unplannable (422 `unplannable_instruction`, the subgoal in 
 
 from __future__ import annotations
 
+import importlib.util
+from collections.abc import Callable
+
 from robogpt_shared.contracts.planner import InvalidModelOutput, UnplannableInstruction
 
 from robogpt_planner.backends.base import BackendPlan
 from robogpt_planner.match import Matcher, MatchError
 from robogpt_planner.prompt import parse_subgoals
+from robogpt_planner.settings import PlannerSettings
 
 MAX_ANSWER_CHARS = 400
+
+
+def matcher(settings: PlannerSettings) -> tuple[Matcher, Callable[[], None] | None]:
+    """The Match stage the LLM backends share, and the call that loads its embeddings (if enabled
+    and sentence-transformers is installed: an optional part, without it Match uses the lexicon)."""
+    if settings.match_embeddings and importlib.util.find_spec("sentence_transformers"):
+        from robogpt_planner.embed import TypeEmbedder
+
+        embedder = TypeEmbedder()
+        return Matcher(embedder, settings.match_min_similarity), embedder.load
+    return Matcher(None, settings.match_min_similarity), None
 
 
 def plan_from_answer(answer: str, matcher: Matcher) -> BackendPlan:

@@ -19,7 +19,7 @@ from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest
 from robogpt_shared.kit.errors import ServiceError
 
 from robogpt_planner.backends.base import BackendPlan, plan_each
-from robogpt_planner.backends.from_subgoals import plan_from_answer
+from robogpt_planner.backends.from_subgoals import matcher, plan_from_answer
 from robogpt_planner.match import Matcher
 from robogpt_planner.prompt import text_prompt
 from robogpt_planner.settings import PlannerSettings
@@ -111,3 +111,8 @@ class HFBackend:
 
     async def plan_batch(self, requests: Sequence[PlanRequest]) -> list[BackendPlan | ServiceError]:
         return await plan_each(self, requests)
+
+
+def create(settings: PlannerSettings) -> HFBackend:
+    """The registry's factory (robogpt_planner.registry)."""
+    return HFBackend(settings, *matcher(settings))

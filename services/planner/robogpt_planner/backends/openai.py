@@ -19,7 +19,7 @@ from robogpt_shared.contracts.planner import BackendUnavailable, InvalidModelOut
 from robogpt_shared.kit.errors import ServiceError
 
 from robogpt_planner.backends.base import BackendPlan, plan_each
-from robogpt_planner.backends.from_subgoals import plan_from_answer
+from robogpt_planner.backends.from_subgoals import matcher, plan_from_answer
 from robogpt_planner.match import Matcher
 from robogpt_planner.prompt import SUBGOALS_SCHEMA, chat_messages
 from robogpt_planner.settings import PlannerSettings
@@ -119,3 +119,8 @@ class OpenAIBackend:
                 return (await plan_each(self, [chunk]))[0]
 
         return list(await asyncio.gather(*(one(r) for r in requests)))
+
+
+def create(settings: PlannerSettings) -> OpenAIBackend:
+    """The registry's factory (robogpt_planner.registry)."""
+    return OpenAIBackend(settings, *matcher(settings))

@@ -3,10 +3,10 @@
 The weights (`weights/planner.safetensors` + `planner.json`) load in the background at start-up;
 until then `is_ready()` is False (so /readyz is 503), and a request gets `BackendUnavailable`
 (503). Missing or mismatched weights keep the backend unavailable with a message saying how to
-train them. Decoding is constrained (model/decode.py) and every plan passes the symbolic validator;
-an instruction that names no known object (typos allowed), that the model reads only as a pure
-guess, or whose best readings break a rule, gets `UnplannableInstruction` (422), never an
-invalid step.
+train them. Decoding is constrained (model/constrained_decode.py) and every plan passes the
+symbolic validator (plan_validator.py); an instruction that names no known object (typos
+allowed), that the model reads only as a pure guess, or whose best readings break a rule, gets
+`UnplannableInstruction` (422), never an invalid step.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest, Un
 from robogpt_shared.kit.errors import ServiceError
 
 from robogpt_planner.backends.base import BackendPlan
-from robogpt_planner.phrases import subgoals
+from robogpt_planner.subgoal_text import subgoals
 
 # below this mean log-probability per decoded goal the reading is a pure guess: answer 422
 MIN_GOAL_LOG_PROB = math.log(1e-4)
@@ -37,7 +37,7 @@ def _name_words() -> frozenset[str]:
     """Every word of every name the ontology types go by ("sponge", "counter", "fridge", ...)."""
     from robogpt_shared.ontology import load_ontology
 
-    from robogpt_planner.dataset.names import names, plain_name
+    from robogpt_planner.type_names import names, plain_name
 
     words = set()
     for t in load_ontology().objects:
@@ -116,7 +116,7 @@ class RoboBackend:
         return self._error or "loading the robo weights"
 
     def _predict(self, text: str, steps: list[str] | None, fuse: bool = True):
-        from robogpt_planner.model.decode import NoValidPlan
+        from robogpt_planner.model.constrained_decode import NoValidPlan
 
         with self._lock:  # one forward pass at a time: torch threads are set per process
             try:
@@ -148,7 +148,7 @@ class RoboBackend:
 
     async def plan_batch(self, requests: Sequence[PlanRequest]) -> list[BackendPlan | ServiceError]:
         """All requests' MiniLM passes batched (`RoboModel.predict_batch`); errors stay per item."""
-        from robogpt_planner.model.decode import NoValidPlan
+        from robogpt_planner.model.constrained_decode import NoValidPlan
 
         if self._model is None:
             raise BackendUnavailable(self.not_ready_reason() or "not ready")

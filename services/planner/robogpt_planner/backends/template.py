@@ -1,7 +1,7 @@
 """`template`: a Prompter/FILM-style baseline, the "w/o RoboPlanner" ablation.
 
 Classify the ALFRED task type and its argument slots from the text (TF-IDF + linear SVMs fitted on
-ALFRED train, `slots.py`), decode the best consistent combination (`decode.py`), apply the
+ALFRED train, `slots.py`), decode the best consistent combination (`template_decode.py`), apply the
 count / already-sliced / environment rules, and expand the template (spec/plan.md). A request
 with `steps` uses the model fitted on goal + step-by-step text. Every plan it returns is valid by
 construction (known types, receptacles that accept the object).
@@ -18,9 +18,10 @@ from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.plan import Goal, PlanError, expand
 
 from robogpt_planner.backends.base import BackendPlan
-from robogpt_planner.decode import apply_text_rules, decode_goal
-from robogpt_planner.phrases import subgoals
+from robogpt_planner.settings import PlannerSettings
 from robogpt_planner.slots import SlotModel, model_text, read_scores
+from robogpt_planner.subgoal_text import subgoals
+from robogpt_planner.template_decode import apply_text_rules, decode_goal
 
 
 class TemplateBackend:
@@ -81,3 +82,8 @@ class TemplateBackend:
                 continue
             out.append(BackendPlan(steps=steps, subgoals=subgoals(steps)))
         return out
+
+
+def create(settings: PlannerSettings) -> TemplateBackend:
+    """The registry's factory (robogpt_planner.registry)."""
+    return TemplateBackend(settings.template_goal_model, settings.template_steps_model)

@@ -3,9 +3,9 @@ classifiers' (TF-IDF + linear SVM, `slots.py`), as log-probabilities in the deco
 
 prior = reader_share x reader + (1 - reader_share) x template (log-linear, per slot), then the
 first position's slot distributions become (1 - alpha) x decoder + alpha x prior, renormalised
-(`decode.fuse`). The template's decision values are turned into log-probabilities by a softmax at
-`template_beta`. Each input kind (goal-only, goal + steps) has its own `Fusion`, measured on ALFRED
-valid_seen and generalization_dev (docs/planner_model.md).
+(`constrained_decode.fuse`). The template's decision values are turned into log-probabilities by a
+softmax at `template_beta`. Each input kind (goal-only, goal + steps) has its own `Fusion`,
+measured on ALFRED valid_seen and generalization_dev (docs/planner_model.md).
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ import numpy as np
 from robogpt_planner.model.program import MRECEPS, TASKS, TOGGLES, vocab
 from robogpt_planner.model.reader import READER_SLOTS
 from robogpt_planner.slots import NONE
-
 
 
 @dataclass(frozen=True)
@@ -51,7 +50,7 @@ _FILLED = {"look_at_obj_in_light": ("toggle",), "pick_and_place_with_movable_rec
 
 
 def _task_values(scores: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
-    """Each task's decision value plus, as in the template's own decode (`decode.py`), the
+    """Each task's decision value plus, as in the template's own decode (`template_decode.py`), the
     template's word on the slots the task fills or leaves empty: the best real value of a slot it
     fills (the lamp, the movable receptacle), the "None" value of one it leaves empty. The decoder's
     slot spaces have no "None", so without this "no movable receptacle" would count for nothing."""
@@ -70,7 +69,8 @@ def _task_values(scores: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
 def template_prior(scores: Mapping[str, Mapping[str, float]], beta: float) -> dict[str, np.ndarray]:
     """The template's per-slot decision values as log-probabilities over the decoder's slot values
     (the task's with `_task_values`). A value the template never saw in ALFRED (a pre-sliced type,
-    an object ALFRED lacks) is NaN: no opinion, so the decoder's score of it stands (`decode.fuse`)."""
+    an object ALFRED lacks) is NaN: no opinion, so the decoder's score of it stands
+    (`constrained_decode.fuse`)."""
     out = {}
     for slot, (name, classes) in _spaces().items():
         values = _task_values(scores) if name == "task_type" else scores[name]

@@ -136,13 +136,3 @@ class PlannerNet(nn.Module):
                 y = y.masked_fill(self.static_mask[k] == 0, NEG)
             out[s] = y
         return out
-
-
-def loss_fn(logits: dict[str, Tensor], target: Tensor) -> Tensor:
-    """Sum over slots of the mean cross-entropy (IGNORE where a slot does not apply)."""
-    total = logits["task"].new_zeros(())
-    for i, s in enumerate(SLOTS):
-        y = target[..., i]
-        if (y != IGNORE).any():
-            total = total + nn.functional.cross_entropy(logits[s].flatten(0, 1), y.flatten(), ignore_index=IGNORE)
-    return total

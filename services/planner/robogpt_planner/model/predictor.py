@@ -11,7 +11,7 @@ from pathlib import Path
 
 import torch
 from robogpt_planner.model.clauses import clauses
-from robogpt_planner.model.decode import Decoded, NoValidPlan, alfred_like, decode_batch, joined
+from robogpt_planner.model.constrained_decode import Decoded, NoValidPlan, alfred_like, decode_batch, joined
 from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.fusion import TemplateReading, mix, template_prior
 from robogpt_planner.model.reader import READER_SLOTS

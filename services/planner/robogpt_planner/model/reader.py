@@ -8,7 +8,7 @@ per slot (a learned query per slot, beside [CLS]) and scores every value of the 
 ALFRED slots: task type, object, sliced, receptacle, movable receptacle, lamp.
 
 At inference its log-probabilities are fused with the decoder's at the first goal position
-(`decode.decode(..., prior=..., prior_weight=...)`): the product of the two, renormalised. The
+(`constrained_decode.decode(..., prior=..., alpha=...)`): the product of the two, renormalised. The
 decoder keeps the program (END, later goals, count, container, ...), so the multi-goal categories
 still decode; the reader sharpens the first goal, which is all of an ALFRED task.
 
@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 
 import torch
 from robogpt_planner.model.encoder import HIDDEN
-from robogpt_planner.model.program import IGNORE, SLOTS, TASKS, slot_sizes, vocab
+from robogpt_planner.model.program import TASKS, slot_sizes, vocab
 from torch import Tensor, nn
 
 READER_SLOTS = ("task", "object", "sliced", "parent", "mrecep", "toggle")
@@ -137,18 +137,3 @@ class SlotReader(nn.Module):
                 y = y.masked_fill(mask == 0, NEG)
             out[s] = y
         return out
-
-
-def first_goal_targets(labels: list) -> Tensor:
-    """[B, len(READER_SLOTS)] labels of each example's first goal (rows as program_labels)."""
-    idx = [SLOTS.index(s) for s in READER_SLOTS]
-    return torch.tensor([[int(row[0][i]) for i in idx] for row in labels], dtype=torch.long)
-
-
-def reader_loss(logits: dict[str, Tensor], target: Tensor) -> Tensor:
-    total = target.new_zeros((), dtype=torch.float32)
-    for i, s in enumerate(READER_SLOTS):
-        y = target[:, i]
-        if (y != IGNORE).any():
-            total = total + nn.functional.cross_entropy(logits[s], y, ignore_index=IGNORE)
-    return total

@@ -8,10 +8,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from robogpt_planner.dataset.names import names
+from robogpt_planner.model.fusion import Fusion
 from robogpt_planner.model.network import NetConfig, PlannerNet
 from robogpt_planner.model.program import SLOTS, vocab
-from robogpt_planner.model.fusion import Fusion
 from robogpt_planner.model.reader import ReaderConfig, SlotReader
 from safetensors.torch import load_file, save_file
 
@@ -24,11 +23,6 @@ DEFAULT_DIR = Path(__file__).resolve().parent.parent / "weights"
 
 class WeightsError(RuntimeError):
     """The weights are missing or do not fit this code (another vocabulary, another slot set)."""
-
-
-def type_phrases() -> list[str]:
-    """What each type is called, for the name embeddings of the type table ("key chain")."""
-    return [names(t)[0] if names(t) else t for t in vocab().types]
 
 
 def save_weights(net: PlannerNet, out: str | Path, info: dict) -> None:

@@ -16,7 +16,6 @@ from functools import cache
 
 import numpy as np
 import torch
-from robogpt_planner.dataset.validator import achieves, validate
 from robogpt_planner.model.network import PlannerNet
 from robogpt_planner.model.program import (
     BASINS,
@@ -32,6 +31,7 @@ from robogpt_planner.model.program import (
     goal_from_labels,
     vocab,
 )
+from robogpt_planner.plan_validator import achieves, validate
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.ontology import load_ontology
 from robogpt_shared.plan import Goal, PlanError, TaskType, expand, expand_all

@@ -19,12 +19,16 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from robogpt_planner.model import checkpoint
-from robogpt_planner.model.data import Example, batches, is_holdout, n_batches, read_examples
-from robogpt_planner.model.encoder import StateCache, TextEncoder
-from robogpt_planner.model.network import NetConfig, PlannerNet, loss_fn
-from robogpt_planner.model.program import SLOTS, vocab
-from robogpt_planner.model.weights import save_weights, type_phrases
+from torch import Tensor, nn
+
+from robogpt_planner.model.encoder import TextEncoder
+from robogpt_planner.model.network import NetConfig, PlannerNet
+from robogpt_planner.model.program import IGNORE, SLOTS, vocab
+from robogpt_planner.model.weights import save_weights
+from robogpt_planner.training import checkpoint
+from robogpt_planner.training.examples import Example, batches, is_holdout, n_batches, read_examples
+from robogpt_planner.training.state_cache import StateCache
+from robogpt_planner.type_names import names as type_names
 
 CHECKPOINT = "checkpoint.pt"
 
@@ -49,6 +53,21 @@ class TrainResult:
     seconds: float
     final_loss: float
     holdout: dict[str, float] = field(default_factory=dict)
+
+
+def type_phrases() -> list[str]:
+    """What each type is called, for the name embeddings of the type table ("key chain")."""
+    return [type_names(t)[0] if type_names(t) else t for t in vocab().types]
+
+
+def loss_fn(logits: dict[str, Tensor], target: Tensor) -> Tensor:
+    """Sum over slots of the mean cross-entropy (IGNORE where a slot does not apply)."""
+    total = logits["task"].new_zeros(())
+    for i, s in enumerate(SLOTS):
+        y = target[..., i]
+        if (y != IGNORE).any():
+            total = total + nn.functional.cross_entropy(logits[s].flatten(0, 1), y.flatten(), ignore_index=IGNORE)
+    return total
 
 
 def seed_everything(seed: int) -> None:

@@ -62,7 +62,7 @@ def render(report: dict, command: str) -> str:
         "## Validation",
         "",
         "Every example's plan is expanded from its program (robogpt_shared.plan.expand_all) and run through",
-        "the symbolic validator (robogpt_planner/dataset/validator.py: preconditions and effects of each",
+        "the symbolic validator (robogpt_planner/plan_validator.py: preconditions and effects of each",
         "action over the ontology), and each goal's requirements are checked on the final state. Failures",
         "are dropped and counted above.",
     ]

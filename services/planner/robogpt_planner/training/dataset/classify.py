@@ -11,10 +11,11 @@ from collections.abc import Sequence
 from dataclasses import replace
 from itertools import product
 
-from robogpt_planner.model.program import CONTAINERS, MAX_COUNT, MRECEPS
 from robogpt_shared.contracts.plan import Action, PlanStep
 from robogpt_shared.ontology import load_ontology
 from robogpt_shared.plan import Goal, PlanError, TaskType, expand
+
+from robogpt_planner.model.program import CONTAINERS, MAX_COUNT, MRECEPS
 
 T = TaskType
 WINDOW = 60

@@ -2,7 +2,7 @@
 
 Each generator draws a floor plan, picks objects and receptacles that the scene really holds
 (ontology `scene_object_types`) and that ALFRED's receptacle rules allow (`receptacle_accepts`),
-builds the goals, and renders an instruction from the clauses in `phrases`. Categories:
+builds the goals, and renders an instruction from the clauses in `goal_wording`. Categories:
 quantity (3-5 objects), hidden (object in a closed container), prefix (environment context that
 changes the plan), compound (2-3 goals), long (25+ steps), and `ontology` (single goals over every
 pickupable type, including the ones ALFRED never used).
@@ -14,11 +14,12 @@ import random
 from collections.abc import Callable
 from dataclasses import replace
 
-from robogpt_planner.dataset import phrases as P
-from robogpt_planner.dataset.names import say
-from robogpt_planner.model.program import CONTAINERS, MRECEPS
 from robogpt_shared.ontology import load_ontology
 from robogpt_shared.plan import Goal, PlanError, TaskType, expand_all
+
+from robogpt_planner.model.program import CONTAINERS, MRECEPS
+from robogpt_planner.training.dataset import goal_wording as P
+from robogpt_planner.training.dataset.goal_wording import say
 
 T = TaskType
 CATEGORIES = ("quantity", "hidden", "prefix", "compound", "long", "ontology")

@@ -5,6 +5,9 @@ receptacles are open, what lies in each receptacle, which objects are sliced, wh
 and which objects got heated, cooled or cleaned. `validate(plan)` runs the steps and reports the
 first violated precondition; `achieves(plan, goal)` checks the task requirements of a goal on the
 final state (X in P, heated / cooled / cleaned when the task asks for it, the lamp on).
+
+Runtime code: the robo model's constrained decoding (model/constrained_decode.py) checks every
+reading with it, and the dataset build (training/dataset/) every example.
 """
 
 from __future__ import annotations

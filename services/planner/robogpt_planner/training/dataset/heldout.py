@@ -1,10 +1,10 @@
 """The planning dataset's held-out templated examples as a `robogpt plan eval` file.
 
-`robogpt train planner` keeps a stable 2 % of the examples out of training (`model.data.is_holdout`,
-by a hash of the id). Their goal-only compound and long instructions, with their canonical plans,
-are what `data/planner/heldout_multigoal.jsonl.zst` holds:
+`robogpt train planner` keeps a stable 2 % of the examples out of training
+(`training.examples.is_holdout`, by a hash of the id). Their goal-only compound and long
+instructions, with their canonical plans, are what `data/planner/heldout_multigoal.jsonl.zst` holds:
 
-    robogpt data build && python -m robogpt_planner.dataset.heldout
+    robogpt data build && python -m robogpt_planner.training.dataset.heldout
     robogpt plan eval data/planner/heldout_multigoal.jsonl.zst --backend robo
 """
 
@@ -14,9 +14,10 @@ import json
 import sys
 from pathlib import Path
 
-from robogpt_planner.model.data import is_holdout
-from robogpt_planner.model.train import TrainConfig
 from robogpt_shared.contracts.plan import PlanStep
+
+from robogpt_planner.training.examples import is_holdout
+from robogpt_planner.training.train import TrainConfig
 
 CATEGORIES = ("compound", "long")
 

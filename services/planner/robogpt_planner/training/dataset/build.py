@@ -15,10 +15,11 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-from robogpt_planner.dataset import noise, templates
-from robogpt_planner.dataset.validator import achieves, validate
-from robogpt_planner.model.program import canonical_goal
 from robogpt_shared.plan import Goal, PlanError, expand, expand_all, goal_from_record, read_jsonl
+
+from robogpt_planner.model.program import canonical_goal
+from robogpt_planner.plan_validator import achieves, validate
+from robogpt_planner.training.dataset import noise, templates
 
 DEFAULT_COUNTS = {"quantity": 5000, "hidden": 5000, "prefix": 6000, "compound": 7000, "long": 4000,
                   "ontology": 4000, "robust": 4000}

@@ -2,15 +2,55 @@
 
 `clause(goal, rng)` gives an imperative clause ("heat the apple and put it on the table"), with
 no capital and no full stop, that names exactly what the goal asks: the object, its receptacle,
-the treatment, a slice, a count, a movable receptacle, a lamp, a closed container.
+the treatment, a slice, a count, a movable receptacle, a lamp, a closed container. `say` draws one
+of a type's surface forms (robogpt_planner.type_names), `plural` and `article` go with it.
 """
 
 from __future__ import annotations
 
 import random
 
-from robogpt_planner.dataset.names import article, plural, say
 from robogpt_shared.plan import Goal, TaskType
+
+from robogpt_planner.type_names import names
+
+_IRREGULAR = {
+    "knife": "knives", "butter knife": "butter knives", "table knife": "table knives",
+    "shelf": "shelves", "set of keys": "sets of keys", "keys": "sets of keys", "head of lettuce": "heads of lettuce",
+    "glass": "glasses", "dish": "dishes", "box": "boxes", "watch": "watches", "wristwatch": "wristwatches",
+    "bar of soap": "bars of soap", "bottle of wine": "bottles of wine", "roll of toilet paper": "rolls of toilet paper",
+    "cup of coffee": "cups of coffee", "tomato": "tomatoes", "potato": "potatoes", "slice of apple": "slices of apple",
+    "slice of bread": "slices of bread", "piece of bread": "pieces of bread", "toast": "slices of toast",
+    "bottle of soap": "bottles of soap", "box of tissues": "boxes of tissues", "tissues": "boxes of tissues",
+    "salt": "salt shakers", "pepper": "pepper shakers", "paper": "newspapers", "spray": "spray bottles",
+    "soap": "bars of soap", "lettuce": "heads of lettuce", "wine": "bottles of wine", "bread": "loaves of bread",
+}
+
+
+def say(type_name: str, rng: random.Random, plain_share: float = 0.4) -> str:
+    """One surface form: the plain name with probability `plain_share`, else a synonym."""
+    options = names(type_name)
+    if len(options) == 1 or rng.random() < plain_share:
+        return options[0]
+    return rng.choice(options[1:])
+
+
+def plural(noun: str) -> str:
+    if noun in _IRREGULAR:
+        return _IRREGULAR[noun]
+    if noun.endswith(("s", "x", "ch", "sh")):
+        return noun + "es"
+    if noun.endswith("y") and noun[-2:-1] not in "aeiou":
+        return noun[:-1] + "ies"
+    return noun + "s"
+
+
+def article(noun: str, rng: random.Random) -> str:
+    """"the", "a" or "an" before a noun."""
+    if rng.random() < 0.5:
+        return "the"
+    return "an" if noun[:1] in "aeiou" else "a"
+
 
 NUMBERS = {2: "two", 3: "three", 4: "four", 5: "five"}
 CONTAINER_LIKE = frozenset({

@@ -1,12 +1,21 @@
-"""How people name the ontology types: surface forms used by the instruction templates.
+"""What the ontology types are called: the words of a type name, and the synonyms people use.
 
-The first form of each type is its plain name (the camel-case type split into words); the others
-are synonyms a person might use. Types not listed here get only the plain name.
+Two spellings of a type in words, kept apart on purpose (each is what its users were built and
+measured with):
+
+- `words(type)`: the camel case split at each lower → upper step, a sliced type as "... slice"
+  ("SinkBasin" → "sink basin", "AppleSliced" → "apple slice", "TVStand" → "tvstand"). The Match
+  stage's lexicon and embeddings and the subgoal text of a plan (`subgoal_text.py`) use it.
+- `plain_name(type)`: acronyms split off too ("TVStand" → "tv stand", "CD" → "cd"); with
+  `SYNONYMS`, `names(type)` gives every surface form a person might use, the plain name first.
+  The robo backend's object check, the robo network's type-name table, and the training
+  templates (`training/dataset/`) use it.
+
+Runtime code; training imports it (the runtime never imports `robogpt_planner.training`).
 """
 
 from __future__ import annotations
 
-import random
 import re
 
 SYNONYMS: dict[str, tuple[str, ...]] = {
@@ -88,17 +97,12 @@ SYNONYMS: dict[str, tuple[str, ...]] = {
     "Box": ("box", "cardboard box", "carton"),
 }
 
-_IRREGULAR = {
-    "knife": "knives", "butter knife": "butter knives", "table knife": "table knives",
-    "shelf": "shelves", "set of keys": "sets of keys", "keys": "sets of keys", "head of lettuce": "heads of lettuce",
-    "glass": "glasses", "dish": "dishes", "box": "boxes", "watch": "watches", "wristwatch": "wristwatches",
-    "bar of soap": "bars of soap", "bottle of wine": "bottles of wine", "roll of toilet paper": "rolls of toilet paper",
-    "cup of coffee": "cups of coffee", "tomato": "tomatoes", "potato": "potatoes", "slice of apple": "slices of apple",
-    "slice of bread": "slices of bread", "piece of bread": "pieces of bread", "toast": "slices of toast",
-    "bottle of soap": "bottles of soap", "box of tissues": "boxes of tissues", "tissues": "boxes of tissues",
-    "salt": "salt shakers", "pepper": "pepper shakers", "paper": "newspapers", "spray": "spray bottles",
-    "soap": "bars of soap", "lettuce": "heads of lettuce", "wine": "bottles of wine", "bread": "loaves of bread",
-}
+
+def words(type_name: str) -> str:
+    """"SinkBasin" → "sink basin", "AppleSliced" → "apple slice", "CD" → "cd"."""
+    if type_name.endswith("Sliced"):
+        return f"{words(type_name[: -len('Sliced')])} slice"
+    return re.sub(r"(?<=[a-z])(?=[A-Z])", " ", type_name).lower()
 
 
 def plain_name(type_name: str) -> str:
@@ -108,33 +112,9 @@ def plain_name(type_name: str) -> str:
 
 
 def names(type_name: str) -> tuple[str, ...]:
+    """The plain name, then the synonyms; a sliced type has only its synonyms."""
     extra = SYNONYMS.get(type_name, ())
     if type_name.endswith("Sliced"):  # "apple sliced" is nobody's word
         return extra
     plain = plain_name(type_name)
     return (plain, *[e for e in extra if e != plain])
-
-
-def say(type_name: str, rng: random.Random, plain_share: float = 0.4) -> str:
-    """One surface form: the plain name with probability `plain_share`, else a synonym."""
-    options = names(type_name)
-    if len(options) == 1 or rng.random() < plain_share:
-        return options[0]
-    return rng.choice(options[1:])
-
-
-def plural(noun: str) -> str:
-    if noun in _IRREGULAR:
-        return _IRREGULAR[noun]
-    if noun.endswith(("s", "x", "ch", "sh")):
-        return noun + "es"
-    if noun.endswith("y") and noun[-2:-1] not in "aeiou":
-        return noun[:-1] + "ies"
-    return noun + "s"
-
-
-def article(noun: str, rng: random.Random) -> str:
-    """"the", "a" or "an" before a noun."""
-    if rng.random() < 0.5:
-        return "the"
-    return "an" if noun[:1] in "aeiou" else "a"

@@ -22,13 +22,14 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
-from robogpt_planner.dataset import templates
-from robogpt_planner.dataset.build import check, example
-from robogpt_planner.dataset.classify import category_of, parse_goals
-from robogpt_planner.dataset.names import SYNONYMS, names
 from robogpt_shared.contracts.plan import Action, PlanStep
 from robogpt_shared.ontology import canonical_type
 from robogpt_shared.plan import OPENABLE, Goal, expand_all, goal_from_record, read_jsonl
+
+from robogpt_planner.training.dataset import templates
+from robogpt_planner.training.dataset.build import check, example
+from robogpt_planner.training.dataset.classify import category_of, parse_goals
+from robogpt_planner.type_names import SYNONYMS, names
 
 SYSTEM = ("You write training data for a household robot. Given examples, write ONE new, different instruction "
           "and its plan. Format exactly:\nInstruction: <text>\nPlan:\n<Action> <ObjectType>\n... "

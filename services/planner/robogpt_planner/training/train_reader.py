@@ -18,12 +18,14 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from robogpt_planner.model import checkpoint
-from robogpt_planner.model.data import is_holdout
+from torch import Tensor, nn
+
 from robogpt_planner.model.encoder import TextEncoder
 from robogpt_planner.model.fusion import Fusion
-from robogpt_planner.model.program import goal_from_dict, program_labels
-from robogpt_planner.model.reader import READER_SLOTS, ReaderConfig, SlotReader, first_goal_targets, reader_loss
+from robogpt_planner.model.program import IGNORE, SLOTS, goal_from_dict, program_labels
+from robogpt_planner.model.reader import READER_SLOTS, ReaderConfig, SlotReader
+from robogpt_planner.training import checkpoint
+from robogpt_planner.training.examples import is_holdout
 
 READER_SOURCES = ("alfred", "alfred+noise")
 CHECKPOINT = "reader_checkpoint.pt"
@@ -63,6 +65,21 @@ def read_reader_examples(path: str | Path, steps: bool) -> list[ReaderExample]:
             goals = [goal_from_dict({k: v for k, v in g.items() if v is not None}) for g in row["program"]]
             out.append(ReaderExample(row["id"], row["instruction"], tuple(row["steps"]), program_labels(goals)))
     return out
+
+
+def first_goal_targets(labels: list) -> Tensor:
+    """[B, len(READER_SLOTS)] labels of each example's first goal (rows as program_labels)."""
+    idx = [SLOTS.index(s) for s in READER_SLOTS]
+    return torch.tensor([[int(row[0][i]) for i in idx] for row in labels], dtype=torch.long)
+
+
+def reader_loss(logits: dict[str, Tensor], target: Tensor) -> Tensor:
+    total = target.new_zeros((), dtype=torch.float32)
+    for i, s in enumerate(READER_SLOTS):
+        y = target[:, i]
+        if (y != IGNORE).any():
+            total = total + nn.functional.cross_entropy(logits[s], y, ignore_index=IGNORE)
+    return total
 
 
 def _order(examples: list[ReaderExample], batch_size: int, seed: int, epoch: int) -> list[list[int]]:

@@ -10,8 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from robogpt_planner.model.encoder import HIDDEN, StateCache, input_key
+
+from robogpt_planner.model.encoder import HIDDEN
 from robogpt_planner.model.program import IGNORE, SLOTS, goal_from_dict, program_labels
+from robogpt_planner.training.state_cache import StateCache, input_key
 
 
 @dataclass(frozen=True)
@@ -80,5 +82,3 @@ def n_batches(n_examples: int, batch_size: int) -> int:
     chunk = batch_size * 50
     full, rest = divmod(n_examples, chunk)
     return full * 50 + -(-rest // batch_size)
-
-

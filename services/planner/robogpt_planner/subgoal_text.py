@@ -6,21 +6,15 @@ the labelled set the Match stage is measured on (Match reads these phrases back 
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 
 from robogpt_shared.contracts.plan import Action, PlanStep
 from robogpt_shared.ontology import load_ontology
 
+from robogpt_planner.type_names import words
+
 _CONTAINERS = frozenset({"SinkBasin", "BathtubBasin", "GarbageCan", "Bowl", "Pot", "Pan", "Mug", "Cup",
                          "LaundryHamper", "Sink", "Bathtub", "Cart", "Box"})
-
-
-def words(type_name: str) -> str:
-    """"SinkBasin" → "sink basin", "AppleSliced" → "apple slice", "CD" → "cd"."""
-    if type_name.endswith("Sliced"):
-        return f"{words(type_name[: -len('Sliced')])} slice"
-    return re.sub(r"(?<=[a-z])(?=[A-Z])", " ", type_name).lower()
 
 
 def subgoals(plan: Sequence[PlanStep]) -> list[str]:
