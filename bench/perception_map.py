@@ -123,7 +123,7 @@ def time_learned(requests: list[FrameRequest]) -> list[float] | None:
         print("learned backend: torch not installed (pip install robogpt-perception[learned])")
         return None
     backend = LearnedBackend(threads=1)
-    backend.warm_up()
+    backend.warmup()
     frames = [decode_frame(r) for r in requests]
     backend.perceive(frames[0])
     out = []

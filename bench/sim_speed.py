@@ -23,7 +23,7 @@ import httpx
 from robogpt_cli.launcher import start_service
 from robogpt_shared.contracts.simulator import ResetRequest
 from robogpt_simulator.backends.builtin import BuiltinSimulator
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 from robogpt_simulator.render import render_frames
 from robogpt_simulator.replay import to_action
 

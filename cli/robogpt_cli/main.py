@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import typer
-from robogpt_perception.learned import cli as perception
 
-from robogpt_cli.commands import data, demo, plan, replan, sim, stack, train, worker
+from robogpt_cli.commands import data, demo, perception, plan, replan, sim, stack, train, worker
 from robogpt_cli.commands import eval as evaluation
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, help="RoboGPT: plan, act, re-plan — on a CPU.")

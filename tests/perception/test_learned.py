@@ -1,5 +1,6 @@
-"""The `learned` backend: committed weights, frames rendered by the built-in simulator, the service
-running on RGB alone, and a tiny end-to-end training run."""
+"""The `learned` backend: committed weights, frames rendered by the built-in simulator (the CLI's
+builder: perception itself takes frames as arrays), the service running on RGB alone, and a tiny
+end-to-end training run."""
 
 import json
 import shutil
@@ -12,6 +13,7 @@ torch = pytest.importorskip("torch", reason="the learned backend needs the `lear
 pytest.importorskip("robogpt_simulator", reason="frames come from the built-in simulator")
 
 from fastapi.testclient import TestClient
+from robogpt_cli.builders import perception_frames as frames_builder
 from robogpt_perception.backends import build_backend
 from robogpt_perception.frames import decode_frame
 from robogpt_perception.learned import data, model
@@ -28,7 +30,7 @@ ABS_REL_CEILING = 0.45
 
 @pytest.fixture(scope="module")
 def held_out_frames():
-    return data.build(held_out=True, views_per_world=2, seed=99, side=None, max_worlds=4)
+    return frames_builder.build(held_out=True, views_per_world=2, seed=99, side=None, max_worlds=4)
 
 
 def test_held_out_plans_are_never_trained_on():
@@ -36,7 +38,8 @@ def test_held_out_plans_are_never_trained_on():
     assert not data.is_held_out("FloorPlan11")
     card = json.loads((model.default_weights_dir() / "card.json").read_text())
     assert card["classes"] == list(model.classes())
-    assert all(not data.is_held_out(w.floor_plan.name) for w in data.worlds(held_out=False, splits=("valid_seen",)))
+    assert all(not data.is_held_out(w.floor_plan.name)
+               for w in frames_builder.worlds(held_out=False, splits=("valid_seen",)))
 
 
 def test_the_floor_prior_is_the_depth_of_the_floor():
@@ -45,7 +48,7 @@ def test_the_floor_prior_is_the_depth_of_the_floor():
     assert float(prior[0, 1, -1, 75].exp()) == pytest.approx(g.CAMERA_HEIGHT, rel=0.02)
     assert float(prior[0, 1, 0, 75].exp()) == pytest.approx(model.MAX_DEPTH)  # above the horizon: no floor
     # and it agrees with the simulator's rendered floor
-    frames = data.build(held_out=True, views_per_world=1, seed=5, side=150, max_worlds=1)
+    frames = frames_builder.build(held_out=True, views_per_world=1, seed=5, side=150, max_worlds=1)
     floor = frames.labels[0] == 0
     rendered = frames.depth[0][floor]
     expected = model.ray_prior(frames.horizons[:1], frames.camera_heights[:1])[0, 1].exp().numpy()[floor]
@@ -111,7 +114,7 @@ def test_the_service_maps_from_rgb_alone(redis_url, held_out_frames):
 
 def test_backend_observation_has_frame_shape(held_out_frames):
     backend = build_backend("learned")
-    backend.warm_up()
+    backend.warmup()
     req = FrameRequest(rgb=g.encode_rgb(held_out_frames.rgb[1]), step=0,
                        pose=g.Pose(x=0, z=0, horizon=float(held_out_frames.horizons[1])))
     obs = backend.perceive(decode_frame(req))
@@ -133,16 +136,18 @@ def test_weights_for_another_class_list_are_refused(tmp_path):
 def test_a_tiny_training_run_writes_loadable_weights(tmp_path):
     from robogpt_perception.learned.train import TrainConfig, train
 
-    card = train(tmp_path / "w", TrainConfig(epochs=1, max_worlds=2, views_per_world=1, batch=2, crop=32),
-                 log=lambda _: None)
+    cfg = TrainConfig(epochs=1, max_worlds=2, views_per_world=1, batch=2, crop=32)
+    card = train(tmp_path / "w", lambda: frames_builder.training_frames(cfg), cfg, log=lambda _: None)
     assert card["steps"] == 1 and card["train_frames"] == 2
+    assert card["trained_on"] == frames_builder.source(held_out=False)
     seg, depth, loaded = model.load(tmp_path / "w")
     assert loaded["train_frames"] == 2
     labels, d = model.predict(seg, depth, torch.zeros((1, 300, 300, 3), dtype=torch.uint8), (300, 300), [30.0], [1.576])
     assert labels.shape == d.shape == (1, 300, 300)
     # --keep-depth: a new segmentation net beside the same depth net
-    kept = train(tmp_path / "k", TrainConfig(max_worlds=2, views_per_world=1, pixel_steps=5, seed=1),
-                 log=lambda _: None, keep_depth=tmp_path / "w")
+    cfg = TrainConfig(max_worlds=2, views_per_world=1, pixel_steps=5, seed=1)
+    kept = train(tmp_path / "k", frames_builder.training_frames(cfg), cfg, log=lambda _: None,
+                 keep_depth=tmp_path / "w")
     assert kept["depth_kept_from"] == str(tmp_path / "w") and kept["pixel_net"]["steps"] == 5
     _, depth_k, _ = model.load(tmp_path / "k")
     for (name, a), b in zip(depth.state_dict().items(), depth_k.state_dict().values(), strict=True):
@@ -151,7 +156,7 @@ def test_a_tiny_training_run_writes_loadable_weights(tmp_path):
 
 
 def test_perception_eval_command_prints_json():
-    from robogpt_perception.learned.cli import app
+    from robogpt_cli.commands.perception import app
     from typer.testing import CliRunner
 
     result = CliRunner().invoke(app, ["eval", "--json", "--max-worlds", "2", "--views", "1"])

@@ -140,7 +140,7 @@ def test_an_end2end_export_is_decoded_without_nms(tmp_path):
     path = export(tmp_path / "e2e.torchscript", TinySegEnd2End(), meta(end2end=True))
     backend = build_backend("ultralytics", settings=PerceptionSettings(ultralytics_model=path,
                                                                       ultralytics_depth="frame"))
-    backend.warm_up()
+    backend.warmup()
     assert backend.load_error is None, backend.load_error
     obs = backend.perceive(decode_frame(request(scene(), np.ones((300, 300), np.float32))))
     types = {t: obs.instance_ids == i for i, t in obs.instance_types.items()}
@@ -149,14 +149,14 @@ def test_an_end2end_export_is_decoded_without_nms(tmp_path):
     # the same file read as the NMS layout does not fit: refused at start
     wrong = export(tmp_path / "e2e-unmarked.torchscript", TinySegEnd2End(), meta())
     backend = build_backend("ultralytics", settings=PerceptionSettings(ultralytics_model=wrong))
-    backend.warm_up()
+    backend.warmup()
     assert backend.load_error is not None and backend.load_error.code == "invalid_checkpoint"
 
 
 def test_backend_observation(tiny):
     backend = build_backend("ultralytics", settings=PerceptionSettings(ultralytics_model=tiny,
                                                                       ultralytics_depth="frame"))
-    backend.warm_up()
+    backend.warmup()
     assert backend.load_error is None
     obs = backend.perceive(decode_frame(request(scene(), np.full((300, 300), 1.5, np.float32))))
     types = {t: obs.instance_ids == i for i, t in obs.instance_types.items()}
@@ -229,7 +229,7 @@ def broken_checkpoints(tmp_path):
 def test_malformed_checkpoints_are_refused_at_start_with_a_code(tmp_path):
     for what, (path, code) in broken_checkpoints(tmp_path).items():
         backend = build_backend("ultralytics", settings=PerceptionSettings(ultralytics_model=path))
-        backend.warm_up()
+        backend.warmup()
         assert backend.load_error is not None and backend.load_error.code == code, what
         assert backend.load_error.status == 503
         with pytest.raises(type(backend.load_error)):
@@ -242,21 +242,21 @@ def test_a_label_map_names_a_class_agnostic_model(tmp_path):
     labels.write_text(json.dumps({"object": "Apple"}))
     backend = build_backend("ultralytics", settings=PerceptionSettings(
         ultralytics_model=path, ultralytics_labels=str(labels), ultralytics_depth="frame"))
-    backend.warm_up()
+    backend.warmup()
     assert backend.load_error is None
     obs = backend.perceive(decode_frame(request(scene(), np.ones((300, 300), np.float32))))
     assert set(obs.instance_types.values()) == {"Apple"}
     labels.write_text(json.dumps({"object": "Unicorn"}))
     backend = build_backend("ultralytics", settings=PerceptionSettings(ultralytics_model=path,
                                                                       ultralytics_labels=str(labels)))
-    backend.warm_up()
+    backend.warmup()
     assert backend.load_error.code == "invalid_label_map"
 
 
 def test_depth_from_the_frame_only_refuses_a_frame_without_depth(tiny):
     backend = build_backend("ultralytics", settings=PerceptionSettings(ultralytics_model=tiny,
                                                                       ultralytics_depth="frame"))
-    backend.warm_up()
+    backend.warmup()
     with pytest.raises(Exception) as info:
         backend.perceive(decode_frame(request(scene())))
     assert info.value.code == "missing_ground_truth" and info.value.status == 422
@@ -264,7 +264,7 @@ def test_depth_from_the_frame_only_refuses_a_frame_without_depth(tiny):
 
 def test_without_frame_depth_the_learned_depth_net_measures(tiny):
     backend = build_backend("ultralytics", settings=PerceptionSettings(ultralytics_model=tiny))
-    backend.warm_up()
+    backend.warmup()
     assert backend.load_error is None, backend.load_error
     obs = backend.perceive(decode_frame(request(scene())))
     assert obs.depth.shape == (300, 300) and (obs.depth > 0).all() and np.isfinite(obs.depth).all()

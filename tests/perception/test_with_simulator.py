@@ -14,7 +14,7 @@ from robogpt_perception.store import RedisMapStore
 from robogpt_shared.clients.perception import frame_request
 from robogpt_shared.contracts.perception import CreateMapRequest
 from robogpt_shared.contracts.simulator import Action, ResetRequest
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 from robogpt_simulator.inprocess import InProcessSimulatorClient
 
 

@@ -7,7 +7,7 @@ from robogpt_simulator.backends.base import Simulator
 from robogpt_simulator.backends.builtin import BuiltinSimulator
 from robogpt_simulator.backends.thor import ThorSimulator, default_controller
 from robogpt_simulator.conformance import assert_conforms, run_conformance
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 from robogpt_simulator.replay import to_action
 
 from tests.simulator.fake_thor import FakeController
@@ -24,7 +24,8 @@ def test_backend_conforms(backend):
     make = BACKENDS[backend]
     assert isinstance(make(), Simulator)
     checks = run_conformance(make, ResetRequest(trajectory_id=TRAJ, render=True))
-    assert len(checks) == 8
+    assert len(checks) == 9
+    assert all(c.ok for c in checks), [c for c in checks if not c.ok]
     assert_conforms(make, ResetRequest(trajectory_id=TRAJ, render=True))
 
 
@@ -36,7 +37,8 @@ def test_conformance_catches_a_broken_backend():
             return result.model_copy(update={"failures": 0, "truncated": False})
 
     failed = {c.name for c in run_conformance(NoTruncation, ResetRequest(trajectory_id=TRAJ, render=False)) if not c.ok}
-    assert failed == {"truncation_and_episode_over", "failed_action_is_data"}  # both read the failure count
+    # all three read the failure count
+    assert failed == {"truncation_and_episode_over", "failed_action_is_data", "truncation_at_reset_limits"}
 
 
 def test_procedural_episodes_conform_on_builtin():

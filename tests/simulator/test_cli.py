@@ -7,7 +7,7 @@ import tarfile
 import typer
 import zstandard
 from robogpt_cli.commands.sim import app as sim_app
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 from typer.testing import CliRunner
 
 root = typer.Typer()

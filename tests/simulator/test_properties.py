@@ -4,7 +4,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from robogpt_shared.contracts.simulator import ACTIONS, NAV_ACTIONS, Action, ResetRequest
 from robogpt_simulator.backends.builtin import BuiltinSimulator
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 
 TRAJS = list(load_split("valid_seen"))[::50]
 

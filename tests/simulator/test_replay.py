@@ -6,7 +6,7 @@ The full figures (valid_seen and the 500-trajectory train sample) print with
 
 import copy
 
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 from robogpt_simulator.replay import replay, summarise
 
 

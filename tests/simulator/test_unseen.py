@@ -14,7 +14,7 @@ import pytest
 from robogpt_orchestrator.agent.priors import PRIORS_PATH
 from robogpt_perception.learned.data import is_held_out
 from robogpt_simulator import scene
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 from robogpt_simulator.episode import episode_from_traj
 from robogpt_simulator.replay import replay, summarise
 

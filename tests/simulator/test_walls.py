@@ -4,7 +4,7 @@ import numpy as np
 from robogpt_shared.contracts.simulator import ResetRequest
 from robogpt_shared.geometry import decode_depth, decode_segmentation
 from robogpt_simulator.backends.builtin import BuiltinSimulator
-from robogpt_simulator.dataset import load_split
+from robogpt_shared.alfred import load_split
 from robogpt_simulator.scene import GRID
 from robogpt_simulator.walls import HALF, wall_blocks
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response, status
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.perception import (
     CreateMapRequest,
     CreateMapResponse,
@@ -16,6 +17,13 @@ from robogpt_perception.service import PerceptionService
 
 
 def build_router(service: PerceptionService) -> APIRouter:
+    top = APIRouter(tags=["perception"])
+
+    @top.get("/backends", response_model=BackendListResponse)
+    async def backends() -> BackendListResponse:
+        """Every registered backend (installed here or not, and why not) and the one this service runs."""
+        return service.backends()
+
     router = APIRouter(prefix="/episodes/{episode_id}", tags=["perception"])
 
     @router.post("/map", response_model=CreateMapResponse, status_code=status.HTTP_201_CREATED,
@@ -42,4 +50,5 @@ def build_router(service: PerceptionService) -> APIRouter:
     async def delete_map(episode_id: str) -> DeleteMapResponse:
         return await service.delete_map(episode_id)
 
-    return router
+    top.include_router(router)
+    return top

@@ -31,7 +31,7 @@ def create_app(settings: PerceptionSettings | None = None) -> FastAPI:
     service = PerceptionService(settings, store, backend, PerceptionMetrics(registry))
 
     async def startup() -> None:
-        await asyncio.to_thread(backend.warm_up)
+        await asyncio.to_thread(backend.warmup)
 
     async def model_loaded() -> None:
         error = getattr(backend, "load_error", None)  # a backend that keeps its load failure (ultralytics)

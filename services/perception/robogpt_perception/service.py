@@ -17,6 +17,7 @@ import zlib
 
 import numpy as np
 from prometheus_client import CollectorRegistry, Counter, Histogram
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.perception import (
     CreateMapRequest,
     CreateMapResponse,
@@ -33,7 +34,7 @@ from robogpt_shared.contracts.perception import (
     UnknownEpisode,
 )
 
-from robogpt_perception.backends import PerceptionBackend
+from robogpt_perception.backends import PERCEPTION_BACKENDS, PerceptionBackend
 from robogpt_perception.channels import canonical_or_raise, choose_channels, scene_types
 from robogpt_perception.frames import Frame, decode_frame
 from robogpt_perception.render import render_png
@@ -94,6 +95,10 @@ class PerceptionService:
         if record is None:
             raise UnknownEpisode(f"no map for episode {episode_id!r}", detail={"episode_id": episode_id})
         return record
+
+    def backends(self) -> BackendListResponse:
+        """Every registered backend, installed here or not, and the one this service runs."""
+        return BackendListResponse(backends=PERCEPTION_BACKENDS.status(), active=self.settings.backend)
 
     # --- create / delete -----------------------------------------------------------------------
     async def create_map(self, episode_id: str, req: CreateMapRequest) -> CreateMapResponse:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.replan import ReplanBatchRequest, ReplanBatchResponse, ReplanRequest, ReplanResponse
 from robogpt_replan.service import ReplanService
 
@@ -26,5 +27,10 @@ def build_router(service: ReplanService) -> APIRouter:
     async def replan_batch(request: ReplanBatchRequest) -> ReplanBatchResponse:
         """Many re-plans; an item that fails carries its error instead of failing the batch."""
         return await service.replan_batch(request)
+
+    @router.get("/backends", response_model=BackendListResponse)
+    async def backends() -> BackendListResponse:
+        """Every registered strategy (installed here or not, and why not) and the default one."""
+        return service.backends()
 
     return router

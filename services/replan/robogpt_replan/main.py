@@ -4,28 +4,23 @@ from __future__ import annotations
 
 from fastapi import FastAPI
 
+from robogpt_shared.contracts.replan import ReplanStrategy
 from robogpt_shared.kit.app import create_service_app
 from robogpt_shared.kit.health import ReadinessCheck
+from robogpt_shared.kit.registry import Registry
 from robogpt_replan import __version__
 from robogpt_replan.api import build_router
-from robogpt_replan.backends import EmbeddingMatcher, LLMStrategy
-from robogpt_replan.embedder import SentenceEmbedder
+from robogpt_replan.backends import STRATEGIES, ReplanBackend
 from robogpt_replan.service import ReplanService
 from robogpt_replan.settings import ReplanSettings
 
 
-def build_service(settings: ReplanSettings) -> ReplanService:
-    embedder = SentenceEmbedder(settings.model_path, threads=settings.torch_threads, cache_size=settings.text_cache_size)
-    matcher = EmbeddingMatcher(embedder)
-    llm = None
-    if settings.llm_base_url:
-        llm = LLMStrategy(
-            matcher,
-            base_url=settings.llm_base_url,
-            model=settings.llm_model,
-            api_key=settings.llm_api_key,
-            timeout_s=settings.llm_timeout_s,
-        )
+def build_service(settings: ReplanSettings, registry: Registry[ReplanBackend] = STRATEGIES) -> ReplanService:
+    """The embedding matcher (every strategy ranks with it), the llm strategy when an endpoint is
+    configured, and `settings.strategy` as the default (an unregistered one: UnknownBackendName)."""
+    registry.entry(settings.strategy.value)
+    matcher = registry.build(ReplanStrategy.EMBEDDING.value, settings)
+    llm = registry.build(ReplanStrategy.LLM.value, settings, matcher=matcher) if settings.llm_base_url else None
     return ReplanService(matcher, threshold=settings.threshold, strategy=settings.strategy, llm=llm)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.contracts.replan import (
     LLMNotConfigured,
@@ -23,7 +24,7 @@ from robogpt_shared.contracts.replan import (
 )
 from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.ontology import canonical_type
-from robogpt_replan.backends import Decision, EmbeddingMatcher, LLMStrategy, Query
+from robogpt_replan.backends import STRATEGIES, Decision, EmbeddingMatcher, LLMStrategy, Query
 from robogpt_replan.roles import failures, merge, needs_from_plan
 
 SLICED = "Sliced"
@@ -66,6 +67,10 @@ class ReplanService:
     async def warmup(self) -> None:
         """Load the model and cache the ontology embeddings (the app runs this in the background)."""
         await self.matcher.embedder.run(self.matcher.warm)
+
+    def backends(self) -> BackendListResponse:
+        """Every registered strategy and the default one (a request's `strategy` may pick another)."""
+        return BackendListResponse(backends=STRATEGIES.status(), active=self.strategy.value)
 
     def ready_check(self) -> None:
         if not self.matcher.ready:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.simulator import (
     GoalResponse,
     ResetRequest,
@@ -48,5 +49,10 @@ def build_router(service: SimulatorService) -> APIRouter:
     @router.get("/trajectories/{split}", response_model=TrajectoryListResponse)
     def trajectories(split: str) -> TrajectoryListResponse:
         return service.trajectories(split)
+
+    @router.get("/backends", response_model=BackendListResponse)
+    def backends() -> BackendListResponse:
+        """Every registered backend (installed here or not, and why not) and the one this service runs."""
+        return service.backends()
 
     return router

@@ -6,7 +6,8 @@ the failed ones. Rules: step before reset raises EpisodeNotStarted; reset gives 
 (frames of the declared size, depth finite and positive, segmentation ids that name objects); the
 same seed gives the same observation; rotations compose; a failed physical action is data, not an
 exception; a malformed action raises InvalidAction and an unknown id UnknownObject, both leaving the
-state unchanged; 10 failures truncate and a step after the end raises EpisodeOver; Stop terminates.
+state unchanged; 10 failures truncate and a step after the end raises EpisodeOver; a reset's smaller
+`max_failures` truncates at that count and its `max_steps` after that many steps; Stop terminates.
 """
 
 from __future__ import annotations
@@ -130,6 +131,24 @@ def run_conformance(make_sim: Callable[[], Simulator], options: ResetRequest, se
             return None
         return "step after the end did not raise EpisodeOver"
 
+    def reset_limits() -> str | None:
+        sim = make_sim()
+        max_failures = 3
+        sim.reset(seed=seed, options=options.model_copy(update={"max_failures": max_failures}))
+        r = None
+        for _ in range(max_failures + 8):
+            r = sim.step(Action(action="LookUp"))
+            if r.truncated:
+                break
+        if not (r.truncated and r.failures == max_failures and not r.terminated):
+            return f"max_failures={max_failures} did not truncate after {max_failures} failures"
+        sim = make_sim()
+        sim.reset(seed=seed, options=options.model_copy(update={"max_steps": 2}))
+        results = [sim.step(Action(action="RotateRight")) for _ in range(2)]
+        if results[0].truncated or not (results[1].truncated and results[1].steps == 2):
+            return "max_steps=2 did not truncate after 2 steps"
+        return None
+
     def stop() -> str | None:
         sim = make_sim()
         sim.reset(seed=seed, options=options)
@@ -139,7 +158,8 @@ def run_conformance(make_sim: Callable[[], Simulator], options: ResetRequest, se
     for name, fn in (("step_before_reset", before_reset), ("reset_observation", reset_obs),
                      ("deterministic_for_a_seed", deterministic), ("rotations_compose", rotations),
                      ("failed_action_is_data", failure_is_data), ("malformed_action_rejected", malformed),
-                     ("truncation_and_episode_over", truncation), ("stop_terminates", stop)):
+                     ("truncation_and_episode_over", truncation), ("truncation_at_reset_limits", reset_limits),
+                     ("stop_terminates", stop)):
         check(name, fn)
     return checks
 

@@ -1,10 +1,10 @@
 """The in-process client: the same async methods as robogpt_shared.clients.simulator.SimulatorClient,
-calling a SimulatorService directly (no HTTP), with the same errors and the same wire models."""
+calling a SimulatorService directly (no HTTP), with the same errors and the same wire models. It is a
+`robogpt_shared.ports.SimulatorPort` (with the kit's lifecycle: nothing to warm up, always ready)."""
 
 from __future__ import annotations
 
-from typing import Self
-
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.simulator import (
     Action,
     GoalResponse,
@@ -14,12 +14,13 @@ from robogpt_shared.contracts.simulator import (
     StepResult,
     TrajectoryListResponse,
 )
+from robogpt_shared.kit.lifecycle import InProcessAdapter
 
 from robogpt_simulator.service import SimulatorService
 from robogpt_simulator.settings import SimulatorSettings
 
 
-class InProcessSimulatorClient:
+class InProcessSimulatorClient(InProcessAdapter):
     service = "simulator"
 
     def __init__(self, service: SimulatorService | None = None, settings: SimulatorSettings | None = None) -> None:
@@ -29,14 +30,8 @@ class InProcessSimulatorClient:
             service = build_service(settings or SimulatorSettings())
         self._service = service
 
-    async def __aenter__(self) -> Self:
-        return self
-
-    async def __aexit__(self, *exc: object) -> None:
-        await self.aclose()
-
-    async def aclose(self) -> None:
-        return None
+    # the lifecycle is the kit's defaults: nothing to load (the built-in simulator reads a
+    # trajectory when an episode starts), nothing to close
 
     async def reset(self, request: ResetRequest) -> ResetResponse:
         return self._service.reset(ResetRequest.model_validate(request.model_dump()))
@@ -58,3 +53,6 @@ class InProcessSimulatorClient:
 
     async def trajectories(self, split: str) -> TrajectoryListResponse:
         return self._service.trajectories(split)
+
+    async def backends(self) -> BackendListResponse:
+        return self._service.backends()

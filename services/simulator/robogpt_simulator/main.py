@@ -15,7 +15,8 @@ from robogpt_simulator.settings import SimulatorSettings
 
 def build_service(settings: SimulatorSettings) -> SimulatorService:
     return SimulatorService(simulator_factory(settings), trajectories_dir=settings.trajectories_dir,
-                            max_episodes=settings.max_episodes, lease_s=settings.lease_s)
+                            max_episodes=settings.max_episodes, lease_s=settings.lease_s,
+                            backend=settings.backend)
 
 
 def create_app(settings: SimulatorSettings | None = None) -> FastAPI:

@@ -15,6 +15,7 @@ import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from robogpt_shared.contracts.backends import BackendListResponse
 from robogpt_shared.contracts.simulator import (
     Action,
     AtCapacity,
@@ -28,7 +29,8 @@ from robogpt_shared.contracts.simulator import (
 )
 
 from robogpt_simulator.backends.base import Simulator
-from robogpt_simulator.dataset import load_split
+from robogpt_simulator.backends.registry import SIMULATORS
+from robogpt_shared.alfred import load_split
 
 
 @dataclass
@@ -40,8 +42,10 @@ class _Live:
 
 class SimulatorService:
     def __init__(self, factory: Callable[[str], Simulator], *, trajectories_dir: str, max_episodes: int = 64,
-                 lease_s: float = 300.0, clock: Callable[[], float] = time.monotonic) -> None:
+                 lease_s: float = 300.0, clock: Callable[[], float] = time.monotonic,
+                 backend: str = "builtin") -> None:
         self._factory = factory
+        self.backend = backend  # the registry name `factory` builds (GET /backends' `active`)
         self.trajectories_dir = trajectories_dir
         self.max_episodes = max_episodes
         self.lease_s = lease_s
@@ -74,6 +78,10 @@ class SimulatorService:
                              detail={"max_episodes": self.max_episodes, "lease_s": self.lease_s},
                              retry_after=math.ceil(max(wait, 1.0)))
         return expired
+
+    def backends(self) -> BackendListResponse:
+        """Every registered backend, installed here or not, and the one this service runs."""
+        return BackendListResponse(backends=SIMULATORS.status(), active=self.backend)
 
     def reset(self, request: ResetRequest) -> ResetResponse:
         with self._lock:

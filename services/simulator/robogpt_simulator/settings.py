@@ -6,7 +6,7 @@ from pydantic import Field
 from pydantic_settings import SettingsConfigDict
 from robogpt_shared.kit.settings import ServiceSettings
 
-from robogpt_simulator.dataset import DEFAULT_DIR
+from robogpt_shared.alfred import DEFAULT_DIR
 
 
 class SimulatorSettings(ServiceSettings):

@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from robogpt_shared.contracts.perception import MissingGroundTruth
 
+from robogpt_perception.backends import PerceptionBackend
 from robogpt_perception.frames import Frame
 from robogpt_perception.semantic_map import Observation
+from robogpt_perception.settings import PerceptionSettings
 
 
-class GroundTruthBackend:
+class GroundTruthBackend(PerceptionBackend):
     name = "gt"
-
-    def warm_up(self) -> None:
-        return None
 
     def perceive(self, frame: Frame) -> Observation:
         missing = [n for n, v in (("depth", frame.depth), ("segmentation", frame.segmentation)) if v is None]
@@ -27,3 +28,9 @@ class GroundTruthBackend:
             instance_object_ids={i: oid for i, (_, oid) in frame.instances.items()},
             camera=frame.camera,
         )
+
+
+def create(*, weights_dir: Path | None = None, threads: int = 1,
+           settings: PerceptionSettings | None = None) -> GroundTruthBackend:
+    """The registry's factory (backends.PERCEPTION_BACKENDS): nothing to configure."""
+    return GroundTruthBackend()

@@ -14,11 +14,13 @@ from pathlib import Path
 import numpy as np
 from robogpt_shared.contracts.perception import ModelNotLoaded
 
+from robogpt_perception.backends import PerceptionBackend
 from robogpt_perception.frames import Frame
 from robogpt_perception.semantic_map import Observation
+from robogpt_perception.settings import PerceptionSettings
 
 
-class LearnedBackend:
+class LearnedBackend(PerceptionBackend):
     name = "learned"
 
     def __init__(self, weights_dir: Path | None = None, threads: int = 1) -> None:
@@ -27,7 +29,7 @@ class LearnedBackend:
         self._nets = None
         self._lock = threading.Lock()
 
-    def warm_up(self) -> None:
+    def warmup(self) -> None:
         import torch
 
         from robogpt_perception.learned.model import classes, load
@@ -55,3 +57,9 @@ class LearnedBackend:
             instance_types={int(k): self._classes[k] for k in present if k > 0},
             camera=frame.camera,
         )
+
+
+def create(*, weights_dir: Path | None = None, threads: int = 1,
+           settings: PerceptionSettings | None = None) -> LearnedBackend:
+    """The registry's factory (backends.PERCEPTION_BACKENDS)."""
+    return LearnedBackend(weights_dir, threads)

@@ -30,9 +30,11 @@ from robogpt_shared.contracts.perception import MissingGroundTruth, ModelNotLoad
 from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.ontology.model import canonical_type
 
+from robogpt_perception.backends import PerceptionBackend
 from robogpt_perception.errors import CheckpointNotFound, InvalidCheckpoint, InvalidLabelMap, LabelsRequired
 from robogpt_perception.frames import Frame
 from robogpt_perception.semantic_map import Observation
+from robogpt_perception.settings import PerceptionSettings
 
 DepthSource = Literal["auto", "frame", "learned"]
 
@@ -102,7 +104,7 @@ def read_label_map(path: str) -> dict[str, str | None]:
     return {str(k): v for k, v in raw.items()}
 
 
-class UltralyticsBackend:
+class UltralyticsBackend(PerceptionBackend):
     name = "ultralytics"
 
     def __init__(self, model_path: str | None, *, labels_path: str | None = None, conf: float = 0.25,
@@ -120,7 +122,7 @@ class UltralyticsBackend:
         self._lock = threading.Lock()
 
     # --- loading --------------------------------------------------------------------------------
-    def warm_up(self) -> None:
+    def warmup(self) -> None:
         """Load and check the checkpoint; a failure is kept (readiness and frames report it)."""
         try:
             self._load()
@@ -244,3 +246,12 @@ class UltralyticsBackend:
             rgb = torch.from_numpy(np.ascontiguousarray(frame.rgb))[None]
             return predict_depth(self._depth_net, rgb, frame.rgb.shape[:2], [frame.pose.horizon],
                                  [frame.pose.camera_height])[0].numpy()
+
+
+def create(*, weights_dir: Path | None = None, threads: int = 1,
+           settings: PerceptionSettings | None = None) -> UltralyticsBackend:
+    """The registry's factory (backends.PERCEPTION_BACKENDS): the checkpoint and its options from the settings."""
+    s = settings or PerceptionSettings()
+    return UltralyticsBackend(s.ultralytics_model, labels_path=s.ultralytics_labels, conf=s.ultralytics_conf,
+                              iou=s.ultralytics_iou, max_det=s.ultralytics_max_det, depth=s.ultralytics_depth,
+                              weights_dir=weights_dir, threads=threads)

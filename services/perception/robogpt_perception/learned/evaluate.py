@@ -1,7 +1,8 @@
 """`robogpt perception eval`: mIoU, per-class IoU and depth abs-rel on held-out floor plans.
 
-Frames: two views of every held-out world (floor plans whose number is a multiple of 5; none was
-trained on), rendered at the full 300 x 300, seed fixed. IoU per class over all frames together;
+Frames: given by the caller; the CLI renders two views of every held-out world (floor plans whose
+number is a multiple of 5; none was trained on) at the full 300 x 300, seed fixed
+(`evaluation_frames` of the CLI's builders/perception_frames.py). IoU per class over all frames together;
 mIoU over the classes present in the ground truth; abs-rel = mean |d - d*| / d* over all pixels.
 `rgb_noise` > 0 adds uniform integer noise in [-rgb_noise, rgb_noise] to every RGB value (seeded), a
 probe of how much the segmentation leans on the renderer's exact colours.
@@ -14,18 +15,21 @@ from pathlib import Path
 
 import numpy as np
 
+from robogpt_perception.learned.data import FrameSource, resolve
 from robogpt_perception.learned.model import classes, load, predict
 
+EVAL_SEED = 1234  # of the evaluation frames the CLI renders, and of the RGB noise
 
-def evaluate(weights_dir: Path | None = None, *, views_per_world: int = 2, seed: int = 1234,
-             max_worlds: int | None = None, threads: int = 1, rgb_noise: int = 0) -> dict:
+
+def evaluate(frames: FrameSource, weights_dir: Path | None = None, *, seed: int = EVAL_SEED, threads: int = 1,
+             rgb_noise: int = 0) -> dict:
+    """The weights in `weights_dir` (default: the package's) on `frames` (a FrameSet, or a function
+    building one, called once the weights have loaded); `seed` seeds the RGB noise."""
     import torch
-
-    from robogpt_perception.learned.data import build
 
     torch.set_num_threads(threads)
     seg, depth, card = load(weights_dir)
-    data = build(held_out=True, views_per_world=views_per_world, seed=seed, side=None, max_worlds=max_worlds)
+    data = resolve(frames)
     if rgb_noise > 0:
         noise = np.random.default_rng(seed).integers(-rgb_noise, rgb_noise + 1, size=data.rgb.shape)
         data.rgb = np.clip(data.rgb.astype(np.int16) + noise, 0, 255).astype(np.uint8)

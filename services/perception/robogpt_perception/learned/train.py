@@ -1,4 +1,5 @@
-"""Train the `learned` backend's two networks on simulator frames (`robogpt train perception`).
+"""Train the `learned` backend's two networks on the frames given (`robogpt train perception` renders
+them with the built-in simulator: the CLI's builders/perception_frames.py).
 
 Segmentation first: PixelNet on the distinct colours of the training pixels (train_pixel_net,
 a few seconds). Depth: random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam; the learning rate
@@ -18,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from robogpt_perception.learned.data import FrameSet, FrameSource, resolve
 from robogpt_perception.learned.model import (
     MIN_DEPTH,
     PRIOR_CHANNELS,
@@ -37,6 +39,7 @@ from robogpt_perception.learned.model import (
 
 @dataclass(frozen=True)
 class TrainConfig:
+    # how the caller builds the training frames (recorded in the weights card; train() takes the frames)
     views_per_world: int = 3
     epochs: int = 10
     minutes: float = 15.0
@@ -116,13 +119,13 @@ def train_pixel_net(rgb: np.ndarray, labels: np.ndarray, cfg: TrainConfig, log: 
                         "steps": cfg.pixel_steps, "weighted_ce": round(float(loss.detach()), 5), "colours_fitted": fit}
 
 
-def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print,
+def train(out_dir: Path, frames: FrameSource, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print,
           keep_depth: Path | None = None) -> dict:
-    """Train both networks and write them to `out_dir`. With `keep_depth` (a weights folder), only
-    PixelNet is trained; the depth net and its training record are taken from that folder."""
+    """Train both networks on `frames` (a FrameSet, or a function building one: it is called after
+    the `keep_depth` weights load, and the time it takes counts against `cfg.minutes`) and write them
+    to `out_dir`. With `keep_depth` (a weights folder), only PixelNet is trained; the depth net and
+    its training record are taken from that folder."""
     import torch
-
-    from robogpt_perception.learned.data import build
 
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
@@ -130,7 +133,7 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
     kept = None
     if keep_depth is not None:
         _, kept_depth, kept = load(keep_depth)  # fails early on weights of another layout
-    data = build(held_out=False, views_per_world=cfg.views_per_world, seed=cfg.seed, max_worlds=cfg.max_worlds)
+    data = resolve(frames)
     log(f"rendered {len(data)} training frames from {len(set(data.floor_plans))} floor plans "
         f"in {time.perf_counter() - start:.0f} s")
     t = time.perf_counter()
@@ -145,8 +148,7 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
         log(f"wrote {out_dir} (depth net kept from {keep_depth})")
         return card
     depth, step, history = train_depth_net(data, cfg, log, start)
-    card = {"trained_on": "robogpt_simulator box renderer; ALFRED train_sample500 + valid_seen scenes, "
-                          "floor plans whose number is not a multiple of 5",
+    card = {"trained_on": data.source,
             "train_frames": len(data), "train_floor_plans": len(set(data.floor_plans)), "steps": step,
             "seconds": round(time.perf_counter() - start), "config": asdict(cfg), "pixel_net": pixel_card,
             "history": history}
@@ -155,7 +157,7 @@ def train(out_dir: Path, cfg: TrainConfig = TrainConfig(), log: Callable[[str], 
     return card
 
 
-def train_depth_net(data, cfg: TrainConfig, log: Callable[[str], None], start: float) -> tuple:
+def train_depth_net(data: FrameSet, cfg: TrainConfig, log: Callable[[str], None], start: float) -> tuple:
     """The depth U-Net on random crops of the frames, within what is left of `cfg.minutes` since `start`."""
     import torch
 

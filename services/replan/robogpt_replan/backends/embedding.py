@@ -16,6 +16,7 @@ from robogpt_shared.contracts.replan import ModelNotReady, ReplanStrategy
 from robogpt_replan.backends.base import Decision, Query
 from robogpt_replan.embedder import SentenceEmbedder
 from robogpt_replan.lexicon import TypeEntry, load_lexicon, normalize_text
+from robogpt_replan.settings import ReplanSettings
 
 
 SPELLING = 0.8  # 'toliet' / 'toilet' is 0.83; 'pen' / 'pan' 0.67, 'cup' / 'cd' 0.4
@@ -111,3 +112,11 @@ class EmbeddingMatcher:
             return Decision(replacement=None, similarity=0.0, ranked=[])
         best, score = ranked[0]
         return Decision(replacement=best if score >= query.threshold else None, similarity=score, ranked=ranked)
+
+
+def create(settings: ReplanSettings, *, matcher: EmbeddingMatcher | None = None) -> EmbeddingMatcher:
+    """The registry's factory (backends.STRATEGIES): the matcher over the settings' model."""
+    if matcher is not None:
+        return matcher
+    return EmbeddingMatcher(SentenceEmbedder(settings.model_path, threads=settings.torch_threads,
+                                             cache_size=settings.text_cache_size))

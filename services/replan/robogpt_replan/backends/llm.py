@@ -13,10 +13,11 @@ from typing import Any
 
 import httpx
 
-from robogpt_shared.contracts.replan import LLMBadResponse, LLMUnavailable, ReplanStrategy
+from robogpt_shared.contracts.replan import LLMBadResponse, LLMNotConfigured, LLMUnavailable, ReplanStrategy
 from robogpt_shared.ontology import canonical_type
 from robogpt_replan.backends.base import Decision, Query
 from robogpt_replan.backends.embedding import EmbeddingMatcher
+from robogpt_replan.settings import ReplanSettings
 
 SYSTEM_PROMPT = (
     "You are the Re-Plan module of a household robot. A step of its plan names an object that the robot "
@@ -103,3 +104,11 @@ class LLMStrategy:
         choice = parse_choice(content, query.candidates)
         scores = dict(ranked)
         return Decision(replacement=choice, similarity=scores[choice] if choice else ranked[0][1], ranked=ranked)
+
+
+def create(settings: ReplanSettings, *, matcher: EmbeddingMatcher) -> LLMStrategy:
+    """The registry's factory (backends.STRATEGIES): the settings' endpoint, ranking with `matcher`."""
+    if not settings.llm_base_url:
+        raise LLMNotConfigured("the llm strategy needs REPLAN_LLM_BASE_URL (and REPLAN_LLM_MODEL)")
+    return LLMStrategy(matcher, base_url=settings.llm_base_url, model=settings.llm_model,
+                       api_key=settings.llm_api_key, timeout_s=settings.llm_timeout_s)

@@ -24,7 +24,7 @@ from robogpt_simulator import dynamics, goals
 from robogpt_simulator.actions import check_action
 from robogpt_simulator.backends.base import EpisodeInfo
 from robogpt_simulator.backends.limits import EpisodeLimits, LimitCounters
-from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
+from robogpt_shared.alfred import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import Episode, episode_from_traj
 from robogpt_simulator.masks import decode_mask, target_from_mask
 from robogpt_simulator.observe import object_state, observation
@@ -68,7 +68,7 @@ class BuiltinSimulator(LimitCounters):
         self.rng = random.Random(seed)
         self.render = opts.render
         self.camera = Camera(width=opts.frame_size, height=opts.frame_size)
-        self.limits = EpisodeLimits()
+        self.limits = EpisodeLimits(max_steps=opts.max_steps, max_failures=opts.max_failures)
         episode_id = self.episode_id or uuid.UUID(int=random.Random(f"{seed}:{episode.source}").getrandbits(128)).hex
         self._info = EpisodeInfo(episode_id, episode.scene, episode.goal, episode.goal_text, episode.expert_path_length)
         return self._observe()

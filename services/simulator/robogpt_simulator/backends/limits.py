@@ -1,7 +1,9 @@
 """The episode limits every backend shares (ALFRED's eval: 1000 steps, 10 failed actions; Stop ends).
 
 One small object, used by each backend's `step`, so the rule lives in one place (Gymnasium keeps
-such rules in wrappers): `check_open()` before acting, `record(ok, stop)` after.
+such rules in wrappers): `check_open()` before acting, `record(ok, stop)` after. The simulator alone
+owns these limits: a reset may ask for tighter ones (`ResetRequest.max_steps`, `max_failures`, at
+most ALFRED's), and every backend builds its `EpisodeLimits` from them.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ MAX_FAILURES = 10
 
 @dataclass
 class EpisodeLimits:
+    max_steps: int = MAX_STEPS
+    max_failures: int = MAX_FAILURES
     steps: int = 0
     failures: int = 0
     terminated: bool = False
@@ -30,7 +34,7 @@ class EpisodeLimits:
         self.steps += 1
         self.failures += not ok
         self.terminated = self.terminated or stop
-        if self.steps >= MAX_STEPS or self.failures >= MAX_FAILURES:
+        if self.steps >= self.max_steps or self.failures >= self.max_failures:
             self.truncated = not self.terminated
 
 

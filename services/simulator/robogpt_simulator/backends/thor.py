@@ -36,7 +36,7 @@ from robogpt_simulator import goals
 from robogpt_simulator.actions import check_action
 from robogpt_simulator.backends.base import EpisodeInfo
 from robogpt_simulator.backends.limits import EpisodeLimits, LimitCounters
-from robogpt_simulator.dataset import DEFAULT_DIR, find_trajectory
+from robogpt_shared.alfred import DEFAULT_DIR, find_trajectory
 from robogpt_simulator.episode import AGENT_EYE_OFFSET, episode_from_traj
 from robogpt_simulator.masks import decode_mask
 from robogpt_simulator.scene import load_floor_plan
@@ -94,7 +94,7 @@ class ThorSimulator(LimitCounters):
         c.step({"action": "SetObjectToggles", "objectToggles": scene.get("object_toggles", [])})
         self._event = c.step(dict(scene["init_action"]))
         self.heated, self.cooled, self.cleaned = set(), set(), set()
-        self.limits = EpisodeLimits()
+        self.limits = EpisodeLimits(max_steps=opts.max_steps, max_failures=opts.max_failures)
         self.render, self.camera, self._scene = opts.render, Camera(opts.frame_size, opts.frame_size), episode.scene
         self._goal = episode.goal
         self._info = EpisodeInfo(self.episode_id or uuid.uuid4().hex, episode.scene, episode.goal,

@@ -1,9 +1,11 @@
-"""Typer commands for the `robogpt` CLI (registered by robogpt_cli):
+"""Typer commands for the `robogpt` CLI (registered by robogpt_cli.main):
 
     robogpt train perception [--epochs 10] [--minutes 18] [--out DIR] [--keep-depth DIR]
     robogpt perception eval [--json] [--weights DIR]
 
-Heavy imports (torch, the simulator) happen inside the commands.
+The frames are rendered here, with the built-in simulator (robogpt_cli.builders.perception_frames);
+perception's training and evaluation code takes them as arrays. Heavy imports (torch, the simulator)
+happen inside the commands.
 """
 
 from __future__ import annotations
@@ -36,10 +38,12 @@ def train_perception(
     from robogpt_perception.learned.model import default_weights_dir
     from robogpt_perception.learned.train import TrainConfig, train
 
+    from robogpt_cli.builders.perception_frames import evaluation_frames, training_frames
+
     out = out or default_weights_dir()
-    card = train(out, TrainConfig(views_per_world=views, epochs=epochs, minutes=minutes, seed=seed, threads=threads),
-                 log=typer.echo, keep_depth=keep_depth)
-    result = evaluate(out, threads=threads)
+    cfg = TrainConfig(views_per_world=views, epochs=epochs, minutes=minutes, seed=seed, threads=threads)
+    card = train(out, lambda: training_frames(cfg), cfg, log=typer.echo, keep_depth=keep_depth)
+    result = evaluate(evaluation_frames, out, threads=threads)
     card["eval"] = {k: result[k] for k in ("frames", "floor_plans", "miou", "pixel_accuracy", "depth_abs_rel")}
     (out / "card.json").write_text(json.dumps({**json.loads((out / "card.json").read_text()), "eval": card["eval"]},
                                               indent=2) + "\n")
@@ -58,7 +62,10 @@ def eval_command(
     """mIoU, per-class IoU and depth abs-rel of the learned backend on held-out floor plans."""
     from robogpt_perception.learned.evaluate import evaluate
 
-    result = evaluate(weights, views_per_world=views, max_worlds=max_worlds, threads=threads, rgb_noise=rgb_noise)
+    from robogpt_cli.builders.perception_frames import evaluation_frames
+
+    result = evaluate(lambda: evaluation_frames(views_per_world=views, max_worlds=max_worlds), weights,
+                      threads=threads, rgb_noise=rgb_noise)
     if as_json:
         typer.echo(json.dumps(result, indent=2))
         return
