@@ -90,7 +90,7 @@ def main() -> None:
     from robogpt_shared import geometry
     from robogpt_shared.redis_server import EmbeddedRedis, free_port
 
-    from robogpt_orchestrator import evaluation as ev
+    from robogpt_cli import evaluation as ev
 
     items = ev.sample(list(ev.load_items([], "valid_seen")), limit=args.episodes)
     redis = EmbeddedRedis(Path(tempfile.mkdtemp()), port=free_port(), appendonly=False).start()

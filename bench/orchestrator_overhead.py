@@ -31,15 +31,14 @@ def serve(app) -> str:
 
 
 async def run(downstream, ids: list[str]) -> tuple[int, float]:
-    from robogpt_shared.contracts.episode import EpisodeState
     from robogpt_orchestrator.runner import run_task
+    from robogpt_orchestrator.tasks import resolve_task
+    from robogpt_shared.contracts.episode import AlfredTask, EpisodeOptions, EpisodeState
 
     steps, t0 = 0, time.perf_counter()
     for n, tid in enumerate(ids):
-        state = EpisodeState(episode_id=f"bench{n}", instruction="bench", task={"kind": "alfred", "trajectory": tid},
-                             options={"planner_backend": "template"})
-        from robogpt_orchestrator.tasks import resolve_task
-
+        state = EpisodeState(episode_id=f"bench{n}", instruction="bench", task=AlfredTask(trajectory=tid),
+                             options=EpisodeOptions(planner_backend="template"))
         task = resolve_task(state.task, [])
         state.instruction = task.annotation or "bench"
         result = await run_task(downstream, state, [])
@@ -54,12 +53,13 @@ def main() -> None:
     import torch
 
     torch.set_num_threads(1)
-    from robogpt_simulator.dataset import load_split
+    from robogpt_shared.alfred import load_split
 
     ids = sorted(load_split("valid_seen"))[:: max(1, 251 // args.episodes)][: args.episodes]
     redis = EmbeddedRedis(data_dir=Path(tempfile.mkdtemp()), appendonly=False).start()
     try:
-        from robogpt_orchestrator.agent.downstream import InProcessFactory, http_downstream
+        from robogpt_cli.inprocess import InProcessFactory
+        from robogpt_orchestrator.agent.downstream import http_downstream
 
         factory = InProcessFactory(redis.url)
         local = asyncio.run(_inprocess(factory, ids))

@@ -1,4 +1,4 @@
-"""What a replay costs: `python -m robogpt_orchestrator.web.measure [--tasks N] [--simulator-url URL]`.
+"""What a replay costs: `python bench/replay_cost.py [--tasks N] [--simulator-url URL]`.
 
 Replays the expert actions of the first N valid_seen trajectories as recorded steps (in process, or
 over HTTP against a running simulator service) and prints, as JSON: ms per replayed step going
@@ -14,13 +14,16 @@ import json
 import statistics
 import time
 
-from robogpt_shared.contracts.episode import StepRecord
 from robogpt_orchestrator.web.replay import ReplayCache
+from robogpt_shared.alfred import load_split
+from robogpt_shared.clients.simulator import SimulatorClient
+from robogpt_shared.contracts.episode import AlfredTask, StepRecord
+from robogpt_simulator.inprocess import InProcessSimulatorClient
 
 
 class _Expert:
     def __init__(self, tid: str, row: dict) -> None:
-        self.key, self.task, self.seed, self.data_dirs = tid, {"kind": "alfred", "trajectory": tid}, 0, []
+        self.key, self.task, self.seed, self.data_dirs = tid, AlfredTask(trajectory=tid), 0, []
         self.recs = []
         for i, low in enumerate(row["plan"]["low_actions"]):
             api = low["api_action"]
@@ -35,16 +38,7 @@ class _Expert:
 
 
 async def measure(tasks: int, simulator_url: str | None) -> dict:
-    from robogpt_simulator.dataset import load_split
-
-    if simulator_url:
-        from robogpt_shared.clients.simulator import SimulatorClient
-
-        sim = SimulatorClient(simulator_url, timeout=30)
-    else:
-        from robogpt_simulator.inprocess import InProcessSimulatorClient
-
-        sim = InProcessSimulatorClient()
+    sim = SimulatorClient(simulator_url, timeout=30) if simulator_url else InProcessSimulatorClient()
     cache = ReplayCache(sim, kept_frames=1000)
     forward, kept, back, sizes = [], [], [], []
     for tid, row in sorted(load_split("valid_seen").items())[:tasks]:

@@ -24,7 +24,21 @@ from itertools import zip_longest
 from pathlib import Path
 from typing import Any
 
-from robogpt_shared.contracts.episode import EpisodeMetrics, EpisodeState, StepRecord
+from robogpt_orchestrator.agent.episode import Progress
+from robogpt_orchestrator.report import read_rows, tables
+from robogpt_orchestrator.results import pack_step
+from robogpt_orchestrator.runner import run_resolved
+from robogpt_orchestrator.tasks import ResolvedTask, from_traj_data, resolve_task
+from robogpt_shared import alfred
+from robogpt_shared.contracts.episode import (
+    REFERENCE_PLANNER,
+    AlfredTask,
+    EpisodeMetrics,
+    EpisodeOptions,
+    ProceduralTask,
+    StepRecord,
+)
+from robogpt_shared.kit.errors import ServiceError
 
 
 # The paper's full system: RoboPlanner, Re-Plan and RoboSkill's learned perception. Every other
@@ -40,7 +54,7 @@ CHANGES: dict[str, tuple[dict[str, Any], str]] = {
     "no-roboplanner": ({"planner_backend": "template"},
                        "the template planner (TF-IDF + SVM slots) in place of the robo planner"),
     "no-replan": ({"replan": False}, "Re-Plan off: a target that is not found is not substituted"),
-    "reference-plans": ({"planner_backend": "reference"},
+    "reference-plans": ({"planner_backend": REFERENCE_PLANNER},
                         "each ALFRED task's reference plan in place of a planner (the agent alone)"),
 }
 
@@ -108,54 +122,44 @@ def setting(*, split: str | None, paths: list[str], with_steps: bool, annotation
 @dataclass
 class Item:
     key: str
-    task: dict[str, Any]
+    task: AlfredTask | ProceduralTask | None  # None: `traj` is an ALFRED traj_data read from a file
     instruction: str | None
     steps: list[str] | None = None  # step-by-step instructions, with --with-steps
     task_type: str | None = None  # ALFRED's, for the per-type table
     trajectory: str | None = None  # what `sample` keeps or drops as a whole (all its annotations)
     task_id: str | None = None  # ALFRED's (trial_T...) and the annotation index: the leaderboard's episode
     repeat_idx: int | None = None
+    traj: dict[str, Any] | None = None
 
-
-def step_instructions(traj: dict[str, Any], index: int = 0) -> list[str] | None:
-    """The annotation's step-by-step instructions (`high_descs`), None when it has none."""
-    anns = (traj.get("turk_annotations") or {}).get("anns") or []
-    if not anns:
-        return None
-    steps = [d.strip() for d in anns[min(index, len(anns) - 1)].get("high_descs") or [] if d and d.strip()]
-    return steps[:64] or None
-
-
-def _annotations(traj: dict[str, Any], which: str) -> list[int]:
-    anns = (traj.get("turk_annotations") or {}).get("anns") or []
-    return list(range(len(anns))) if which == "all" and anns else [0]
+    def resolve(self, options: EpisodeOptions) -> ResolvedTask:
+        if self.traj is not None:
+            return from_traj_data(self.traj, options)
+        return resolve_task(self.task, [], options)
 
 
 def _alfred_items(key: str, traj: dict[str, Any], instruction: str | None = None, *, with_steps: bool = False,
-                  task: dict[str, Any] | None = None, annotations: str = "all") -> Iterator[Item]:
-    """The trajectory's episodes: one per annotation (key `<id>/ann_<k>`), or one with a given instruction."""
-    from robogpt_orchestrator.tasks import _annotation
-
-    task = task or {"kind": "alfred", "traj_data": traj}
+                  trajectory_id: str | None = None, annotations: str = "all") -> Iterator[Item]:
+    """The trajectory's episodes: one per annotation (key `<id>/ann_<k>`), or one with a given instruction.
+    A shipped trajectory is run by its id; any other by its content."""
+    task = AlfredTask(trajectory=trajectory_id) if trajectory_id else None
+    held = None if trajectory_id else traj
     kind = traj.get("task_type")
     task_id = traj.get("task_id")
     if instruction is not None:
-        yield Item(key, task, instruction, step_instructions(traj) if with_steps else None, kind, key, task_id, 0)
+        yield Item(key, task, instruction, alfred.step_instructions(traj) if with_steps else None, kind, key,
+                   task_id, 0, held)
         return
-    for k in _annotations(traj, annotations):
-        yield Item(f"{key}/ann_{k}", task, _annotation(traj, k), step_instructions(traj, k) if with_steps else None,
-                   kind, key, task_id, k)
+    for k in alfred.annotation_indices(traj, annotations):
+        yield Item(f"{key}/ann_{k}", task, alfred.annotation(traj, k),
+                   alfred.step_instructions(traj, k) if with_steps else None, kind, key, task_id, k, held)
 
 
 def load_items(paths: list[str], split: str | None = None, *, with_steps: bool = False,
                annotations: str = "all") -> Iterator[Item]:
     """Evaluation items; `with_steps` adds each ALFRED annotation's step-by-step instructions."""
-    from robogpt_simulator.dataset import find_trajectory, iter_traj_files, load_split
-
     if split:
-        for tid, row in sorted(load_split(split).items()):
-            yield from _alfred_items(tid, row, with_steps=with_steps, task={"kind": "alfred", "trajectory": tid},
-                                     annotations=annotations)
+        for tid, row in sorted(alfred.load_split(split).items()):
+            yield from _alfred_items(tid, row, with_steps=with_steps, trajectory_id=tid, annotations=annotations)
     for raw in paths:
         path = Path(raw)
         if path.suffix == ".jsonl":
@@ -164,15 +168,14 @@ def load_items(paths: list[str], split: str | None = None, *, with_steps: bool =
                     continue
                 row = json.loads(line)
                 if row.get("procedural"):
-                    yield Item(row.get("id", f"{path.name}:{n}"), {"kind": "procedural", "spec": row["procedural"]},
+                    yield Item(row.get("id", f"{path.name}:{n}"), ProceduralTask(spec=row["procedural"]),
                                row["instruction"])
                 else:
-                    traj = find_trajectory(row["trajectory"])
+                    traj = alfred.find_trajectory(row["trajectory"])
                     yield from _alfred_items(row.get("id", row["trajectory"]), traj, row.get("instruction"),
-                                             with_steps=with_steps,
-                                             task={"kind": "alfred", "trajectory": row["trajectory"]})
+                                             with_steps=with_steps, trajectory_id=row["trajectory"])
             continue
-        for name, traj in iter_traj_files(path):
+        for name, traj in alfred.iter_traj_files(path):
             if isinstance(traj, dict):
                 yield from _alfred_items(str(traj.get("id") or name), traj, with_steps=with_steps,
                                          annotations=annotations)
@@ -203,7 +206,7 @@ def _init(redis_url: str) -> None:
     import torch
 
     torch.set_num_threads(1)
-    from robogpt_orchestrator.agent.downstream import InProcessFactory
+    from robogpt_cli.inprocess import InProcessFactory
 
     _LOOP = asyncio.new_event_loop()
     _FACTORY = InProcessFactory(redis_url)
@@ -213,33 +216,11 @@ def run_item(item: Item, ablation: str) -> dict[str, Any]:
     return _LOOP.run_until_complete(_run(item, ablation))
 
 
-def pack_step(record: StepRecord) -> list[Any]:
-    """A step record as results.jsonl keeps it (what a replay needs, compactly):
-    [action, object_id, success, plan_step, x, z, rotation, horizon, error_message]."""
-    p = record.pose
-    pose = [round(p.x, 4), round(p.z, 4), round(p.rotation, 3), round(p.horizon, 3)] if p else [None] * 4
-    return [record.action, record.object_id, record.success, record.plan_step, *pose,
-            None if record.success else record.error_message]
-
-
-def unpack_step(index: int, packed: list[Any]) -> StepRecord:
-    from robogpt_shared.geometry import Pose
-
-    action, object_id, success, plan_step, x, z, rotation, horizon, error = packed
-    pose = None if x is None else Pose(x=x, z=z, rotation=rotation, horizon=horizon)
-    return StepRecord(index=index, action=action, object_id=object_id, success=success, plan_step=plan_step,
-                      pose=pose, error_message=error)
-
-
 async def _run(item: Item, ablation: str) -> dict[str, Any]:
-    from robogpt_orchestrator.agent.episode import Progress
-    from robogpt_orchestrator.runner import run_task
-
-    options = {**ablation_options(ablation), "max_steps": 1000, "max_failures": 10, "seed": 0}
-    state = EpisodeState(episode_id=f"eval-{abs(hash((item.key, ablation)))}", instruction=item.instruction or "",
-                         step_instructions=item.steps or [], task=item.task, options=options)
-    row: dict[str, Any] = {"key": item.key, "ablation": ablation, "instruction": state.instruction,
-                           "step_instructions": state.step_instructions, "options": options}
+    options = EpisodeOptions(**ablation_options(ablation))
+    instruction, steps_given = item.instruction or "", item.steps or []
+    row: dict[str, Any] = {"key": item.key, "ablation": ablation, "instruction": instruction,
+                           "step_instructions": steps_given, "options": options.model_dump(mode="json")}
     steps: list[list[Any]] = []
 
     async def record(step: StepRecord) -> None:
@@ -248,8 +229,9 @@ async def _run(item: Item, ablation: str) -> dict[str, Any]:
     row |= {"task_type": item.task_type, "task_id": item.task_id, "repeat_idx": item.repeat_idx}
     downstream = None
     try:
-        downstream = await _FACTORY.bundle(options["perception_backend"])
-        result = await run_task(downstream, state, [], Progress(on_step=record))
+        downstream = await _FACTORY.bundle(options.perception_backend)
+        result = await run_resolved(downstream, item.resolve(options), instruction, steps_given, options,
+                                    map_id=f"eval-{abs(hash((item.key, ablation)))}", progress=Progress(on_step=record))
         row |= {"metrics": result.metrics.model_dump(mode="json"), "status": result.status.value,
                 "failure": result.failure and result.failure.code,
                 "replans": len(result.outcome.replans) if result.outcome else 0,
@@ -268,12 +250,8 @@ async def null_metrics(downstream, item: Item) -> EpisodeMetrics | None:
     """What ALFRED scores for an agent that stops at once: the task reset, its goal conditions as they
     stand at the start (their real total), the expert's length, 0 steps, the plan wrong. None when the
     task itself cannot be reset (there is no goal to count)."""
-    from robogpt_shared.kit.errors import ServiceError
-
-    from robogpt_orchestrator.tasks import resolve_task
-
     try:
-        task = resolve_task(item.task, [], seed=0)
+        task = item.resolve(EpisodeOptions())
         reset = await downstream.simulator.reset(task.reset)
         try:
             goal = (await downstream.simulator.goal(reset.episode_id)).status
@@ -290,13 +268,13 @@ async def null_metrics(downstream, item: Item) -> EpisodeMetrics | None:
 def replay_task(item: Item, out: Path) -> dict[str, Any]:
     """The task as a replay names it: an uploaded traj_data is written once to `tasks/` in the output
     folder and named by its path relative to that folder."""
-    if "traj_data" not in item.task:
-        return item.task
+    if item.traj is None:
+        return item.task.model_dump(mode="json")
     name = f"tasks/{hashlib.sha1(item.key.encode()).hexdigest()[:16]}.json"
     path = out / name
     if not path.exists():
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(item.task["traj_data"]))
+        path.write_text(json.dumps(item.traj))
     return {"kind": "alfred", "file": name}
 
 
@@ -328,8 +306,6 @@ def done_keys(rows: list[dict[str, Any]]) -> set[tuple[str, str]]:
 def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int, redis_url: str,
             progress=None) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    from robogpt_orchestrator.report import read_rows
-
     results = out / "results.jsonl"
     runs = list(dict.fromkeys(canonical(ab) for ab in ablations))
     rows = read_rows(results)
@@ -352,8 +328,6 @@ def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int,
 
 def table(results: Path, ablations: list[str], keys: set[str] | None = None) -> dict[str, dict[str, Any]]:
     """The tables over results.jsonl (report.tables), one per ablation under its one name."""
-    from robogpt_orchestrator.report import read_rows, tables
-
     names = list(dict.fromkeys(map(canonical, ablations)))
     rows = read_rows(results)
     check_rows(rows, names)

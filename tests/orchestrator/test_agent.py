@@ -12,7 +12,8 @@ import redis.asyncio as aioredis
 pytest.importorskip("robogpt_simulator", reason="needs the built-in simulator")
 pytest.importorskip("robogpt_planner", reason="needs the planner")
 
-from robogpt_orchestrator.agent.downstream import InProcessFactory, http_downstream
+from robogpt_cli.inprocess import InProcessFactory
+from robogpt_orchestrator.agent.downstream import http_downstream
 from robogpt_orchestrator.queue import ensure_group
 from robogpt_orchestrator.runner import AgentRunner
 from robogpt_orchestrator.service import EpisodeService
@@ -47,7 +48,7 @@ async def env(redis_url):
 
 
 def _traj_id() -> str:
-    from robogpt_simulator.dataset import load_split
+    from robogpt_shared.alfred import load_split
 
     return next(t for t in sorted(load_split("valid_seen")) if t.startswith(TRAJ.rsplit("/", 1)[0]))
 
@@ -89,9 +90,9 @@ def test_task_files_outside_the_data_folders_are_refused_unread(tmp_path):
         check_path(str(inside / ".." / "secret.json"), [inside])
     (inside / "link.json").symlink_to(outside)
     with pytest.raises(TaskPathRefused):
-        resolve_task({"kind": "alfred", "file": str(inside / "link.json")}, [inside])
+        resolve_task(AlfredTask(file=str(inside / "link.json")), [inside])
     with pytest.raises(UnknownTask):
-        resolve_task({"kind": "alfred", "file": str(inside / "missing.json")}, [inside])
+        resolve_task(AlfredTask(file=str(inside / "missing.json")), [inside])
     assert check_path(str(inside / "x.json"), [inside]) == (inside / "x.json").resolve()
 
 
@@ -148,7 +149,7 @@ async def test_an_unseen_floor_plan_lamp_episode_succeeds_with_the_reference_pla
     """A held-out floor plan (no catalog entry): the lamp exists because the task's own file names it,
     and planner_backend 'reference' runs the agent on the task's reference plan. (Its own factory: the
     module's holds a Redis client of the first test's event loop.)"""
-    from robogpt_simulator.dataset import load_split
+    from robogpt_shared.alfred import load_split
     from robogpt_simulator.scene import catalog
 
     store, service = env

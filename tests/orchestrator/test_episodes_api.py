@@ -108,7 +108,7 @@ def test_a_task_that_cannot_run_is_refused_at_the_door(client, redis_url, prefix
 def test_a_task_file_inside_the_data_folders_is_read_at_the_door(redis_url, prefix, tmp_path):
     import json
 
-    from robogpt_simulator.dataset import find_trajectory
+    from robogpt_shared.alfred import find_trajectory
 
     (tmp_path / "task.json").write_text(json.dumps(find_trajectory(TASK["trajectory"])))
     (tmp_path / "broken.json").write_text("{not json")
@@ -162,6 +162,55 @@ async def test_an_unknown_planner_backend_is_refused_and_an_unreachable_planner_
     known["now"] = None  # the planner cannot be asked: the worker will say
     assert (await service.create(request("gpt9"), None))[1]
     await r.aclose()
+
+
+async def test_a_perception_backend_the_service_does_not_serve_is_refused_at_the_door_and_in_the_worker(
+        redis_url):
+    import redis.asyncio as aioredis
+
+    from robogpt_shared.contracts.backends import BackendListResponse
+    from robogpt_shared.contracts.orchestrator import (
+        AlfredTask,
+        CreateEpisodeRequest,
+        EpisodeOptions,
+        PerceptionBackendUnavailable,
+    )
+    from robogpt_shared.store import EpisodeStore
+
+    from robogpt_orchestrator.service import EpisodeService
+    from robogpt_orchestrator.workerd import build_runner
+
+    r = aioredis.Redis.from_url(redis_url)
+    served: dict[str, str | None] = {"now": "gt"}
+
+    async def perception_backend():
+        return served["now"]
+
+    service = EpisodeService(EpisodeStore(r, prefix=f"pb{uuid.uuid4().hex[:6]}", ttl_s=60), r, idempotency_ttl_s=60,
+                             perception_backend=perception_backend)
+
+    def request(backend: str) -> CreateEpisodeRequest:
+        return CreateEpisodeRequest(instruction="go", task=AlfredTask(**TASK),
+                                    options=EpisodeOptions(perception_backend=backend))
+
+    with pytest.raises(PerceptionBackendUnavailable) as refused:
+        await service.create(request("learned"), None)
+    assert refused.value.status == 422 and refused.value.detail["served"] == "gt"
+    assert (await service.create(request("gt"), None))[1]
+    served["now"] = None  # perception cannot say: taken, the worker checks
+    assert (await service.create(request("learned"), None))[1]
+    await r.aclose()
+
+    class Perception:
+        async def backends(self):
+            return BackendListResponse(backends=[], active="gt")
+
+    runner, downstream = build_runner(OrchestratorSettings())
+    downstream.perception = Perception()
+    assert await runner.downstream_for("gt") is downstream
+    with pytest.raises(PerceptionBackendUnavailable):
+        await runner.downstream_for("learned")
+    await downstream.aclose()
 
 
 def test_unknown_episode_and_paging(client):

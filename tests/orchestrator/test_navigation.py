@@ -8,7 +8,7 @@ import numpy as np
 
 from robogpt_shared.geometry import Pose
 from robogpt_orchestrator.agent.navigation import MapView, Navigator, horizon_for
-from robogpt_orchestrator.evaluation import done_keys, table
+from robogpt_cli.evaluation import done_keys, table
 from robogpt_orchestrator.report import markdown
 
 
@@ -103,7 +103,7 @@ def test_exploration_goals_keep_their_distance_from_where_the_agent_looked_aroun
 
 
 def test_with_steps_items_carry_the_annotations_step_by_step_instructions():
-    from robogpt_orchestrator.evaluation import load_items
+    from robogpt_cli.evaluation import load_items
 
     plain = next(load_items([], "valid_seen"))
     stepped = next(load_items([], "valid_seen", with_steps=True))

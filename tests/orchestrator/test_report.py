@@ -6,9 +6,9 @@ from __future__ import annotations
 import json
 
 import pytest
-from robogpt_shared.contracts.episode import EpisodeMetrics
+from robogpt_shared.contracts.episode import AlfredTask, EpisodeMetrics
 
-from robogpt_orchestrator.evaluation import Item, load_items, sample, table
+from robogpt_cli.evaluation import Item, load_items, sample, table
 from robogpt_orchestrator.report import bootstrap_gc, csv_text, markdown, wilson
 
 
@@ -92,7 +92,7 @@ def test_every_annotation_of_a_trajectory_is_an_episode():
 
 
 def test_a_sample_is_even_across_task_types_and_keeps_a_trajectorys_annotations_together():
-    items = [Item(f"{t}-{n}/ann_{k}", {}, "x", task_type=t, trajectory=f"{t}-{n}")
+    items = [Item(f"{t}-{n}/ann_{k}", None, "x", task_type=t, trajectory=f"{t}-{n}")
              for t in ("a", "b", "c") for n in range(10 if t == "a" else 4) for k in range(3)]
     first = sample(items, limit=18)
     assert [i.task_type for i in first[::3]] == ["a", "b", "c", "a", "b", "c"]
@@ -131,7 +131,7 @@ async def test_a_refused_episode_is_scored_with_its_tasks_real_goal_and_expert_l
 
     from robogpt_simulator.inprocess import InProcessSimulatorClient
 
-    from robogpt_orchestrator.evaluation import null_metrics
+    from robogpt_cli.evaluation import null_metrics
 
     item = next(i for i in load_items([], "valid_seen", annotations="first")
                 if i.task_type == "pick_two_obj_and_place")
@@ -139,12 +139,12 @@ async def test_a_refused_episode_is_scored_with_its_tasks_real_goal_and_expert_l
     assert m is not None and not m.success and m.steps == 0 and m.hlp_correct is False
     assert m.goal_conditions_total >= 2 and m.goal_conditions_met < m.goal_conditions_total
     assert m.expert_steps and m.expert_steps > 10
-    bad = Item("x", {"kind": "alfred", "trajectory": "valid_seen/none/none"}, "x")
+    bad = Item("x", AlfredTask(trajectory="valid_seen/none/none"), "x")
     assert await null_metrics(SimpleNamespace(simulator=InProcessSimulatorClient()), bad) is None
 
 
 def test_an_ablation_is_full_or_its_changes_and_has_one_name():
-    from robogpt_orchestrator.evaluation import UnknownAblation, ablation_options, canonical, legend
+    from robogpt_cli.evaluation import UnknownAblation, ablation_options, canonical, legend
 
     assert ablation_options("full") == {"planner_backend": "robo", "replan": True, "perception_backend": "learned"}
     assert ablation_options("gt-perception")["perception_backend"] == "gt"
@@ -161,7 +161,7 @@ def test_an_ablation_is_full_or_its_changes_and_has_one_name():
 
 
 def test_results_of_a_name_under_another_definition_are_refused(tmp_path):
-    from robogpt_orchestrator.evaluation import StaleResults, table
+    from robogpt_cli.evaluation import StaleResults, table
 
     results = tmp_path / "results.jsonl"
     old_full = {"key": "a", "ablation": "full", "options": {"planner_backend": "robo", "replan": True,

@@ -9,10 +9,10 @@ import pytest
 
 pytest.importorskip("robogpt_simulator", reason="needs the built-in simulator")
 
-from robogpt_orchestrator.agent.downstream import InProcessFactory
+from robogpt_cli.inprocess import InProcessFactory
 from robogpt_orchestrator.agent.episode import LoopOptions, Progress, run_episode
 from robogpt_orchestrator.tasks import resolve_task
-from robogpt_shared.contracts.episode import StepRecord
+from robogpt_shared.contracts.episode import AlfredTask, StepRecord
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")  # the factory's clients live on one loop
 
@@ -23,14 +23,14 @@ def factory(redis_url):
 
 
 def trajectory(fragment: str) -> str:
-    from robogpt_simulator.dataset import load_split
+    from robogpt_shared.alfred import load_split
 
     return next(t for t in sorted(load_split("valid_seen")) if fragment in t)
 
 
 async def run_reference(factory, fragment: str) -> tuple[object, list[StepRecord]]:
     downstream = await factory.bundle("gt")
-    task = resolve_task({"kind": "alfred", "trajectory": trajectory(fragment)}, [], seed=0)
+    task = resolve_task(AlfredTask(trajectory=trajectory(fragment)), [])
     reset = await downstream.simulator.reset(task.reset)
     steps: list[StepRecord] = []
 

@@ -29,11 +29,11 @@ class LiveRun:
 
 async def _act_out(redis_url: str) -> LiveRun:
     from robogpt_orchestrator.agent.body import Body
-    from robogpt_orchestrator.agent.downstream import InProcessFactory
+    from robogpt_cli.inprocess import InProcessFactory
     from robogpt_simulator.inprocess import InProcessSimulatorClient
 
     sim = InProcessSimulatorClient()
-    perception = InProcessFactory(redis_url, key_prefix="viewer-test:")._perception("gt")
+    perception = InProcessFactory(redis_url, key_prefix="viewer-test:").perception("gt")
     reset = await sim.reset(ResetRequest(trajectory_id=TRAJECTORY, seed=0))
     await perception.create_map("viewer-live", CreateMapRequest(targets=["SoapBottle", "Cabinet"], scene=reset.scene))
     records: list[StepRecord] = []
@@ -50,7 +50,7 @@ async def _act_out(redis_url: str) -> LiveRun:
         observations.append(body.observation)
         return ok
 
-    from robogpt_simulator.dataset import find_trajectory
+    from robogpt_shared.alfred import find_trajectory
 
     for low in find_trajectory(TRAJECTORY)["plan"]["low_actions"]:  # the expert's path: moves and interactions
         api = low["api_action"]
@@ -78,7 +78,7 @@ def artifacts() -> Path:
 def write_evaluation(run: Path, live: LiveRun) -> Path:
     """An eval --out folder as `robogpt eval episodes` writes it: a success, a failure with a re-plan,
     and a line from before results carried replay data."""
-    from robogpt_orchestrator.evaluation import pack_step
+    from robogpt_orchestrator.results import pack_step
     from robogpt_orchestrator.report import chart_png
 
     run.mkdir(parents=True, exist_ok=True)

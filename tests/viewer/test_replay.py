@@ -9,12 +9,13 @@ from pathlib import Path
 import pytest
 
 from robogpt_shared.contracts.viewer import FrameNotReady
+from robogpt_orchestrator.tasks import parse_task
 from robogpt_orchestrator.web.replay import ReplayCache, action_of
 
 
 class Recorded:
     def __init__(self, run, key: str = "k", records=None) -> None:
-        self.key, self.task, self.seed, self.data_dirs = key, run.task, 0, []
+        self.key, self.task, self.seed, self.data_dirs = key, parse_task(run.task), 0, []
         self.recs = list(run.records if records is None else records)
 
     async def count(self) -> int:
@@ -125,7 +126,7 @@ def test_images_are_pngs_of_the_frame_size(live_run):
 
 
 def test_evaluation_steps_round_trip(live_run):
-    from robogpt_orchestrator.evaluation import pack_step, unpack_step
+    from robogpt_orchestrator.results import pack_step, unpack_step
 
     for r in live_run.records:
         back = unpack_step(r.index, pack_step(r))
@@ -134,11 +135,12 @@ def test_evaluation_steps_round_trip(live_run):
 
 
 def test_replay_task_writes_uploaded_trajectories_beside_the_results(tmp_path: Path):
-    from robogpt_orchestrator.evaluation import Item, replay_task
+    from robogpt_cli.evaluation import Item, replay_task
+    from robogpt_shared.contracts.episode import AlfredTask
 
-    shipped = Item("a", {"kind": "alfred", "trajectory": "valid_seen/x/y"}, "i")
-    assert replay_task(shipped, tmp_path) == shipped.task
-    uploaded = Item("b/c", {"kind": "alfred", "traj_data": {"scene": {"floor_plan": "FloorPlan1"}}}, "i")
+    shipped = Item("a", AlfredTask(trajectory="valid_seen/x/y"), "i")
+    assert replay_task(shipped, tmp_path) == shipped.task.model_dump(mode="json")
+    uploaded = Item("b/c", None, "i", traj={"scene": {"floor_plan": "FloorPlan1"}})
     task = replay_task(uploaded, tmp_path)
     assert task["kind"] == "alfred" and task["file"].startswith("tasks/")
     assert (tmp_path / task["file"]).read_text() == '{"scene": {"floor_plan": "FloorPlan1"}}'

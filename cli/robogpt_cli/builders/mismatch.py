@@ -4,13 +4,16 @@ Shipped valid_seen trajectories whose goal receptacle is a Desk (or an ArmChair,
 in a floor plan that has no object of the type the instruction names instead ("table" → the planner
 plans DiningTable; "sofa" → Sofa; "desk" → Desk). The goal stays the trajectory's own, so only an agent
 that notices the named thing is missing and substitutes what is there can succeed. Build with
-`python -m robogpt_orchestrator.mismatch` (reads only the project's data/alfred_traj).
+`python -m robogpt_cli.builders.mismatch` (reads only the project's data/alfred_traj).
 """
 
 from __future__ import annotations
 
 import json
 import re
+
+from robogpt_shared.alfred import load_split
+from robogpt_shared.ontology import load_ontology
 from robogpt_shared.paths import data_dir
 
 OUT = data_dir() / "orchestrator" / "name_mismatch.jsonl"
@@ -30,9 +33,6 @@ def words(object_type: str) -> str:
 
 
 def build() -> list[dict]:
-    from robogpt_shared.ontology import load_ontology
-    from robogpt_simulator.dataset import load_split
-
     onto = load_ontology()
     rows = []
     trajs = {**load_split("valid_seen"), **load_split("train_sample500")}

@@ -43,7 +43,7 @@ def episodes(
 ) -> None:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    from robogpt_orchestrator.evaluation import (
+    from robogpt_cli.evaluation import (
         StaleResults,
         UnknownAblation,
         canonical,
@@ -103,7 +103,7 @@ def export(
                         ] = "gt-perception",
 ) -> None:
     """Write ALFRED's leaderboard action-sequence JSON ({"tests_seen": [{task_id: [api actions]}], ...})."""
-    from robogpt_orchestrator.evaluation import UnknownAblation, canonical
+    from robogpt_cli.evaluation import UnknownAblation, canonical
     from robogpt_orchestrator.export import ExportError, write
 
     try:

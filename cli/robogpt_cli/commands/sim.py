@@ -28,7 +28,7 @@ def replay(
     the failures by cause, per input and in total: {"total", "success", "by_failure_cause"}."""
     from rich.console import Console
     from robogpt_simulator.backends.builtin import BuiltinSimulator
-    from robogpt_simulator.dataset import DEFAULT_DIR, SPLITS, iter_traj_files
+    from robogpt_shared.alfred import DEFAULT_DIR, SPLITS, iter_traj_files
     from robogpt_simulator.replay import as_dict, summarise
     from robogpt_simulator.replay import replay as run_replay
 

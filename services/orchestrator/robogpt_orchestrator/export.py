@@ -41,7 +41,7 @@ def episode_id(row: dict[str, Any]) -> tuple[str, int]:
 
 
 def api_actions(steps: list[list[Any]]) -> list[dict[str, Any]]:
-    """The packed step records of a row (evaluation.pack_step) as ALFRED api_action dicts."""
+    """The packed step records of a row (results.pack_step) as ALFRED api_action dicts."""
     out: list[dict[str, Any]] = []
     held: str | None = None
     for step in steps:

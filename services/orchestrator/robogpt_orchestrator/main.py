@@ -2,22 +2,17 @@
 
 from __future__ import annotations
 
-import secrets
-import time
-
 import httpx
 import redis.asyncio as aioredis
-from fastapi import FastAPI, Request
-from fastapi.responses import JSONResponse
+from fastapi import FastAPI
 
-from robogpt_shared.clients.planner import PlannerClient
 from robogpt_shared.clients.simulator import SimulatorClient
-from robogpt_shared.kit.errors import ServiceError
 from robogpt_shared.kit.app import create_service_app
 from robogpt_shared.kit.health import ReadinessCheck
 from robogpt_shared.store import EpisodeStore
 from robogpt_orchestrator import __version__
 from robogpt_orchestrator.api import build_router
+from robogpt_orchestrator.backends import perception_backend, planner_backends
 from robogpt_orchestrator.queue import ensure_group
 from robogpt_orchestrator.service import EpisodeService
 from robogpt_orchestrator.settings import OrchestratorSettings
@@ -39,25 +34,6 @@ def _downstream_check(name: str, url: str, http: httpx.AsyncClient) -> Readiness
     return ReadinessCheck(name, check)
 
 
-def planner_backends(url: str, *, ttl_s: float = 30.0, timeout: float = 2.0):
-    """The planner's registered backend names (GET /backends), cached for `ttl_s`; None while the
-    planner cannot be asked (a planner outage does not close the door)."""
-    cache: dict[str, object] = {"at": float("-inf"), "names": None}
-
-    async def known() -> set[str] | None:
-        now = time.monotonic()
-        if now - cache["at"] > ttl_s:
-            try:
-                async with PlannerClient(url, timeout=timeout, retries=0) as client:
-                    cache["names"] = {b.name for b in (await client.backends()).backends}
-            except ServiceError:
-                cache["names"] = None
-            cache["at"] = now
-        return cache["names"]
-
-    return known
-
-
 def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator=None) -> FastAPI:
     """`replay_simulator`: the simulator client the viewer replays episodes on (default: the
     simulator service at `simulator_url`; tests pass the in-process client)."""
@@ -66,7 +42,8 @@ def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator
     store = EpisodeStore(redis, prefix=settings.redis_prefix, ttl_s=settings.episode_ttl_s)
     service = EpisodeService(store, redis, idempotency_ttl_s=settings.idempotency_ttl_s,
                              data_dirs=list(settings.data_dirs),
-                             planner_backends=planner_backends(settings.planner_url))
+                             planner_backends=planner_backends(settings.planner_url),
+                             perception_backend=perception_backend(settings.perception_url))
     http = httpx.AsyncClient(timeout=1.5)
     group_ready = {"done": False}
 
@@ -74,7 +51,7 @@ def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator
         return replay_simulator or SimulatorClient(settings.simulator_url, timeout=settings.downstream_timeout_s,
                                                    retries=settings.downstream_retries)
 
-    replay = ReplayCache(simulator_client, max_sessions=settings.viewer_replay_sessions,
+    replay = ReplayCache(simulator_client, owns_simulator=replay_simulator is None, max_sessions=settings.viewer_replay_sessions,
                          kept_frames=settings.viewer_kept_frames)
     viewer = build_web_router(service, store, replay, data_dirs=list(settings.data_dirs),
                               eval_dirs=list(settings.eval_dirs))
@@ -91,8 +68,6 @@ def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator
 
     async def shutdown() -> None:
         await replay.aclose()
-        if replay_simulator is None and replay._simulator is not None:
-            await replay._simulator.aclose()
         await http.aclose()
         await redis.aclose()
 
@@ -100,32 +75,11 @@ def create_app(settings: OrchestratorSettings | None = None, *, replay_simulator
         name="orchestrator",
         version=__version__,
         settings=settings,
-        internal=False,  # the public API: its own ORCHESTRATOR_API_TOKEN (require_token)
+        internal=False,  # the public API: its own ORCHESTRATOR_API_TOKEN
+        api_token=settings.api_token or None,
         routers=[build_router(service), viewer],
         readiness=checks,
         shutdown=shutdown,
         description="Episodes: plan, act subgoal by subgoal, re-plan, score with ALFRED's metrics.",
     )
-    if settings.api_token:
-        require_token(app, settings.api_token)
     return app
-
-
-OPEN_PATHS = frozenset({"/livez", "/readyz"})
-
-
-def require_token(app: FastAPI, token: str) -> None:
-    """Every route but the health checks needs `Authorization: Bearer <token>` (or `X-API-Token`)."""
-    expected = token.encode()
-
-    @app.middleware("http")
-    async def check_token(request: Request, call_next):
-        if request.url.path not in OPEN_PATHS:
-            auth = request.headers.get("authorization", "")
-            given = auth[7:] if auth.lower().startswith("bearer ") else request.headers.get("x-api-token", "")
-            if not secrets.compare_digest(given.encode(), expected):
-                rid = request.headers.get("x-request-id")
-                return JSONResponse(status_code=401, headers={"WWW-Authenticate": "Bearer"}, content={"error": {
-                    "code": "unauthorized", "message": "a valid API token is required", "detail": None,
-                    "request_id": rid}})
-        return await call_next(request)

@@ -2,7 +2,7 @@
 setting they were measured in, as JSON, markdown, CSV and a chart.
 
 Every episode of results.jsonl counts. One that was refused or crashed carries the metrics of an
-agent that did nothing (evaluation.null_metrics: the task's real goal-condition total at its initial
+agent that did nothing (robogpt_cli.evaluation.null_metrics: the task's real goal-condition total at its initial
 state, its expert length, 0 steps), as ALFRED's eval_task.py scores an agent that stops at once; one
 whose task could not even be reset has no goal to score and is counted apart (`unscored`), as a
 failure with one unmet condition.

@@ -15,7 +15,14 @@ from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from robogpt_shared.contracts.episode import EpisodeFailure, EpisodeMetrics, EpisodeState, EpisodeStatus
+from robogpt_shared.contracts.episode import (
+    EpisodeFailure,
+    EpisodeMetrics,
+    EpisodeOptions,
+    EpisodeState,
+    EpisodeStatus,
+    REFERENCE_PLANNER,
+)
 from robogpt_shared.contracts.orchestrator import PlanRejected
 from robogpt_shared.contracts.planner import PlanRequest
 from robogpt_shared.kit.errors import ServiceError, Unavailable
@@ -23,7 +30,7 @@ from robogpt_shared.plan.metrics import plans_equal
 
 from robogpt_orchestrator.agent.downstream import Downstream
 from robogpt_orchestrator.agent.episode import LoopOptions, Outcome, Progress, run_episode
-from robogpt_orchestrator.tasks import resolve_task
+from robogpt_orchestrator.tasks import ResolvedTask, resolve_task
 
 
 @dataclass
@@ -35,7 +42,7 @@ class EpisodeResult:
     outcome: Outcome | None = None
 
 
-REFERENCE = "reference"  # the planner backend that is the task's own reference plan
+REFERENCE = REFERENCE_PLANNER
 
 
 async def make_plan(downstream: Downstream, instruction: str, backend: str, steps: list[str] | None = None,
@@ -56,19 +63,25 @@ async def make_plan(downstream: Downstream, instruction: str, backend: str, step
 async def run_task(downstream: Downstream, state: EpisodeState, data_dirs: list[Path],
                    progress: Progress | None = None,
                    on_plan: Callable[[list], Awaitable[None]] | None = None) -> EpisodeResult:
-    opts = state.options
-    task = resolve_task(state.task, data_dirs, seed=int(opts.get("seed", 0)))
-    plan = await make_plan(downstream, state.instruction, opts.get("planner_backend", "robo"),
-                           state.step_instructions or None, task.reference)
+    """A stored episode: its task resolved against `data_dirs`, then run."""
+    task = resolve_task(state.task, data_dirs, state.options)
+    return await run_resolved(downstream, task, state.instruction, state.step_instructions, state.options,
+                              map_id=f"ep-{state.episode_id}-{state.attempt}", progress=progress, on_plan=on_plan)
+
+
+async def run_resolved(downstream: Downstream, task: ResolvedTask, instruction: str, step_instructions: list[str],
+                       options: EpisodeOptions, *, map_id: str, progress: Progress | None = None,
+                       on_plan: Callable[[list], Awaitable[None]] | None = None) -> EpisodeResult:
+    """Plan, reset, run the loop, score: one episode of a resolved task (the evaluation calls this
+    directly with the tasks it read itself)."""
+    plan = await make_plan(downstream, instruction, options.planner_backend, step_instructions or None,
+                           task.reference)
     if on_plan is not None:
         await on_plan(plan)
     reset = await downstream.simulator.reset(task.reset)
     try:
-        loop = LoopOptions(replan=bool(opts.get("replan", True)), max_steps=int(opts.get("max_steps", 1000)),
-                           max_failures=int(opts.get("max_failures", 10)))
-        outcome = await run_episode(downstream, reset, plan, loop, progress,
-                                    simulator_sightings=opts.get("perception_backend", "gt") == "gt",
-                                    map_id=f"ep-{state.episode_id}-{state.attempt}")
+        outcome = await run_episode(downstream, reset, plan, LoopOptions(replan=options.replan), progress,
+                                    simulator_sightings=options.perception_backend == "gt", map_id=map_id)
     finally:
         try:
             await downstream.simulator.close_episode(reset.episode_id)
@@ -98,7 +111,7 @@ class AgentRunner:
     data_dirs: list[Path] = field(default_factory=list)
 
     async def run(self, state: EpisodeState, ctx) -> EpisodeState:
-        downstream = await self.downstream_for(state.options.get("perception_backend", "gt"))
+        downstream = await self.downstream_for(state.options.perception_backend)
 
         async def on_plan(plan: list) -> None:
             def put(s: EpisodeState) -> EpisodeState:

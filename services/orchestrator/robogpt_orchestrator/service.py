@@ -5,13 +5,13 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import uuid
-from collections.abc import Awaitable, Callable
+from collections.abc import Awaitable, Callable, Collection
 from datetime import datetime
 from pathlib import Path
 
 import redis.asyncio as aioredis
 
-from robogpt_shared.contracts.episode import EpisodeState, EpisodeStatus
+from robogpt_shared.contracts.episode import REFERENCE_PLANNER, EpisodeState, EpisodeStatus
 from robogpt_shared.contracts.orchestrator import (
     CreateEpisodeRequest,
     EpisodeFinished,
@@ -19,12 +19,22 @@ from robogpt_shared.contracts.orchestrator import (
     EpisodeResponse,
     EpisodeSummary,
     IdempotencyKeyReused,
+    PerceptionBackendUnavailable,
     UnknownPlannerBackend,
 )
 from robogpt_shared.store import EpisodeNotFound, EpisodeStore
 from robogpt_orchestrator.events import follow, publish
 from robogpt_orchestrator.queue import queue_key
 from robogpt_orchestrator.tasks import resolve_task
+
+
+def check_perception(wanted: str, served: str | None) -> None:
+    """PerceptionBackendUnavailable unless the perception service serves `wanted` (None: it cannot say)."""
+    if served is not None and wanted != served:
+        raise PerceptionBackendUnavailable(
+            f"the perception service serves {served!r}, not {wanted!r}",
+            detail={"wanted": wanted, "served": served, "hint": "start perception with PERCEPTION_BACKEND="
+                    f"{wanted}, or ask for {served!r}"})
 
 
 def episode_response(state: EpisodeState) -> EpisodeResponse:
@@ -36,29 +46,34 @@ def episode_response(state: EpisodeState) -> EpisodeResponse:
 
 
 class EpisodeService:
-    """`data_dirs`: where task files may be; `planner_backends`: the planner backends registered now
-    (None when the planner cannot say: the episode is then taken, and a wrong name fails in the worker)."""
+    """`data_dirs`: where task files may be; `planner_backends`: the planner backends registered now;
+    `perception_backend`: the backend the perception service serves. Either is None when its service
+    cannot say: the episode is then taken, and a wrong name fails in the worker."""
 
     def __init__(self, store: EpisodeStore, redis: aioredis.Redis, *, idempotency_ttl_s: int,
                  data_dirs: list[Path] | None = None,
-                 planner_backends: Callable[[], Awaitable[set[str] | None]] | None = None) -> None:
+                 planner_backends: Callable[[], Awaitable[Collection[str] | None]] | None = None,
+                 perception_backend: Callable[[], Awaitable[str | None]] | None = None) -> None:
         self.store = store
         self.redis = redis
         self.idempotency_ttl_s = idempotency_ttl_s
         self.data_dirs = list(data_dirs or [])
         self.planner_backends = planner_backends
+        self.perception_backend = perception_backend
 
     async def admit(self, request: CreateEpisodeRequest) -> None:
         """Refuses at the door (422) what a worker could not run: a task file outside the data folders,
         missing or not a trajectory, an unknown trajectory, an invalid procedural spec, an unknown
-        planner backend."""
-        await asyncio.to_thread(resolve_task, request.task.model_dump(mode="json"), self.data_dirs)
+        planner backend, a perception backend the perception service does not serve."""
+        await asyncio.to_thread(resolve_task, request.task, self.data_dirs, request.options)
         backend = request.options.planner_backend
-        if backend != "reference" and self.planner_backends is not None:
+        if backend != REFERENCE_PLANNER and self.planner_backends is not None:
             known = await self.planner_backends()
             if known is not None and backend not in known:
                 raise UnknownPlannerBackend(f"no planner backend {backend!r}",
-                                            detail={"known": sorted(known | {"reference"})})
+                                            detail={"known": sorted({*known, REFERENCE_PLANNER})})
+        if self.perception_backend is not None:
+            check_perception(request.options.perception_backend, await self.perception_backend())
 
     def _idem_key(self, key: str) -> str:
         return f"{self.store.prefix}:idem:{hashlib.sha256(key.encode()).hexdigest()}"
@@ -84,8 +99,8 @@ class EpisodeService:
             episode_id=episode_id,
             instruction=request.instruction,
             step_instructions=list(request.step_instructions or []),
-            task=request.task.model_dump(mode="json"),
-            options=request.options.model_dump(mode="json"),
+            task=request.task,
+            options=request.options,
         )
         await self.store.create(state)
         await self.redis.xadd(queue_key(self.store.prefix), {"episode_id": episode_id})

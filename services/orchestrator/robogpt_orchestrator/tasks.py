@@ -3,6 +3,7 @@
 `alfred` tasks: a shipped trajectory id (`valid_seen/<task_folder>/<trial>`) or a `traj_data.json`
 file. A file must resolve (symlinks followed) inside one of the configured data folders; anything
 else is refused before a byte of it is read. `procedural` tasks pass their spec to the simulator.
+What a trajectory says (its annotation, its reference plan) is read by robogpt_shared.alfred.
 """
 
 from __future__ import annotations
@@ -12,12 +13,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pydantic import TypeAdapter
+from robogpt_shared import alfred
+from robogpt_shared.contracts.episode import AlfredTask, EpisodeOptions, ProceduralTask, TaskSpec
 from robogpt_shared.contracts.orchestrator import InvalidTask, TaskPathRefused, UnknownTask
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.contracts.simulator import ProceduralSpec, ResetRequest
 from robogpt_shared.kit.errors import NotFound
-from robogpt_shared.plan.alfred import reference_plan
-from robogpt_shared.plan.expand import PlanError
 
 MAX_TRAJ_BYTES = 16 * 1024 * 1024
 
@@ -29,25 +31,26 @@ class ResolvedTask:
     annotation: str | None  # the trajectory's own instruction, when it has one
 
 
-def alfred_record(traj: dict[str, Any]) -> dict[str, Any]:
-    """The planner-style record (task_type, object, parent, ...) of an ALFRED traj_data."""
-    p = traj.get("pddl_params") or {}
-    return {"task_type": traj.get("task_type"), "object": p.get("object_target"), "parent": p.get("parent_target"),
-            "mrecep": p.get("mrecep_target"), "sliced": p.get("object_sliced"), "toggle": p.get("toggle_target")}
+def _reset(options: EpisodeOptions, **source: Any) -> ResetRequest:
+    return ResetRequest(**source, seed=options.seed, max_steps=options.max_steps, max_failures=options.max_failures)
 
 
-def _reference(traj: dict[str, Any]) -> list[PlanStep] | None:
+def from_traj_data(traj: dict[str, Any], options: EpisodeOptions, annotation: int = 0,
+                   trajectory_id: str | None = None) -> ResolvedTask:
+    """A parsed traj_data as a task: reset by its shipped id when it has one, else by its content."""
+    source = {"trajectory_id": trajectory_id} if trajectory_id else {"traj_data": traj}
+    return ResolvedTask(_reset(options, **source), alfred.expert_plan(traj), alfred.annotation(traj, annotation))
+
+
+_TASK = TypeAdapter(TaskSpec)
+
+
+def parse_task(raw: Any) -> AlfredTask | ProceduralTask:
+    """A task as stored outside the episode store (an evaluation's results line): InvalidTask if it is none."""
     try:
-        return reference_plan(alfred_record(traj))
-    except (PlanError, ValueError):
-        return None
-
-
-def _annotation(traj: dict[str, Any], index: int) -> str | None:
-    anns = (traj.get("turk_annotations") or {}).get("anns") or []
-    if not anns:
-        return None
-    return anns[min(index, len(anns) - 1)].get("task_desc")
+        return _TASK.validate_python(raw)
+    except ValueError as exc:
+        raise InvalidTask("the task is not an alfred or procedural task", detail={"errors": str(exc)[:500]}) from exc
 
 
 def check_path(path: str, data_dirs: list[Path]) -> Path:
@@ -62,39 +65,37 @@ def check_path(path: str, data_dirs: list[Path]) -> Path:
     raise TaskPathRefused("the task file is outside the configured data folders", detail={"path": path[:300]})
 
 
-def resolve_task(task: dict[str, Any], data_dirs: list[Path], *, seed: int = 0) -> ResolvedTask:
-    kind = task.get("kind", "alfred")
-    if kind == "procedural":
+def read_task_file(file: str, data_dirs: list[Path]) -> dict[str, Any]:
+    path = check_path(file, data_dirs)
+    if not path.is_file():
+        raise UnknownTask("no such task file", detail={"path": file[:300]})
+    if path.stat().st_size > MAX_TRAJ_BYTES:
+        raise InvalidTask("the task file is too large", detail={"max_bytes": MAX_TRAJ_BYTES})
+    try:
+        traj = json.loads(path.read_bytes())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise InvalidTask("the task file is not JSON", detail={"path": file[:300]}) from exc
+    if not isinstance(traj, dict):
+        raise InvalidTask("the task file is not a traj_data object")
+    return traj
+
+
+def resolve_task(task: AlfredTask | ProceduralTask, data_dirs: list[Path],
+                 options: EpisodeOptions | None = None) -> ResolvedTask:
+    options = options or EpisodeOptions()
+    if isinstance(task, ProceduralTask):
         try:
-            spec = ProceduralSpec.model_validate(task.get("spec") or {})
+            spec = ProceduralSpec.model_validate(task.spec)
         except ValueError as exc:
             raise InvalidTask("the procedural spec is not valid", detail={"errors": str(exc)[:500]}) from exc
-        return ResolvedTask(ResetRequest(procedural=spec, seed=seed), None, None)
-    annotation = int(task.get("annotation") or 0)
-    if task.get("trajectory"):
-        from robogpt_simulator.dataset import find_trajectory  # the shipped trajectories' index
-
+        return ResolvedTask(_reset(options, procedural=spec), None, None)
+    if task.trajectory:
         try:
-            traj = find_trajectory(task["trajectory"])
+            traj = alfred.find_trajectory(task.trajectory)
         except NotFound as exc:
-            raise UnknownTask(f"no shipped ALFRED trajectory {task['trajectory']!r}",
+            raise UnknownTask(f"no shipped ALFRED trajectory {task.trajectory!r}",
                               detail={"hint": "ids look like valid_seen/<task_folder>/<trial>"}) from exc
-        return ResolvedTask(ResetRequest(trajectory_id=task["trajectory"], seed=seed), _reference(traj),
-                            _annotation(traj, annotation))
-    if isinstance(task.get("traj_data"), dict):  # in-process evaluation only (the API takes ids and files)
-        traj = task["traj_data"]
-        return ResolvedTask(ResetRequest(traj_data=traj, seed=seed), _reference(traj), _annotation(traj, annotation))
-    if task.get("file"):
-        path = check_path(task["file"], data_dirs)
-        if not path.is_file():
-            raise UnknownTask("no such task file", detail={"path": task["file"][:300]})
-        if path.stat().st_size > MAX_TRAJ_BYTES:
-            raise InvalidTask("the task file is too large", detail={"max_bytes": MAX_TRAJ_BYTES})
-        try:
-            traj = json.loads(path.read_bytes())
-        except (ValueError, UnicodeDecodeError) as exc:
-            raise InvalidTask("the task file is not JSON", detail={"path": task["file"][:300]}) from exc
-        if not isinstance(traj, dict):
-            raise InvalidTask("the task file is not a traj_data object")
-        return ResolvedTask(ResetRequest(traj_data=traj, seed=seed), _reference(traj), _annotation(traj, annotation))
+        return from_traj_data(traj, options, task.annotation, trajectory_id=task.trajectory)
+    if task.file:
+        return from_traj_data(read_task_file(task.file, data_dirs), options, task.annotation)
     raise InvalidTask("an alfred task needs a trajectory id or a file")

@@ -207,7 +207,7 @@ class Worker:
         if state.status is not EpisodeStatus.RUNNING:
             await self._ack(msg_id)
             return
-        await self.redis.delete(f"{self.store._steps_key(episode_id)}")  # a restart records afresh
+        await self.store.clear_steps(episode_id)  # a restart records afresh
         ctx = RunContext(self.store, self.redis, episode_id, state.attempt)
         await ctx.event("status", {"status": "running", "attempt": state.attempt, "worker": self.config.consumer})
         heartbeat = asyncio.create_task(self._heartbeat(msg_id))

@@ -11,7 +11,9 @@ from redis.exceptions import TimeoutError as RedisTimeoutError
 
 from robogpt_shared.store import EpisodeStore
 from robogpt_orchestrator.agent.downstream import Downstream, http_downstream
+from robogpt_orchestrator.backends import cached
 from robogpt_orchestrator.runner import AgentRunner
+from robogpt_orchestrator.service import check_perception
 from robogpt_orchestrator.settings import OrchestratorSettings
 from robogpt_orchestrator.worker import Worker, WorkerConfig
 
@@ -23,8 +25,15 @@ def build_runner(settings: OrchestratorSettings) -> tuple[AgentRunner, Downstrea
                                  planner_url=settings.planner_url, replan_url=settings.replan_url,
                                  timeout=settings.downstream_timeout_s, retries=settings.downstream_retries)
 
+    async def active() -> str:
+        return (await downstream.perception.backends()).active
+
+    served = cached(active)
+
     async def downstream_for(perception_backend: str) -> Downstream:
-        return downstream  # the perception service's backend is its own setting (PERCEPTION_BACKEND)
+        # the perception service serves one backend, its own setting (PERCEPTION_BACKEND): run on it or refuse
+        check_perception(perception_backend, await served())
+        return downstream
 
     return AgentRunner(downstream_for, data_dirs=list(settings.data_dirs)), downstream
 

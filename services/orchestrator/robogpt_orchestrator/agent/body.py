@@ -1,8 +1,9 @@
 """The agent's body: acting in the simulator, feeding every frame to perception, remembering sightings.
 
 Every low-level action goes through `act`: one simulator step, one frame posted to the perception
-map, the sightings (object type, id, world centroid) that frame produced, and a step record. ALFRED's
-limits end the episode (`Truncated`): `max_steps` actions or `max_failures` failed ones.
+map, the sightings (object type, id, world centroid) that frame produced, and a step record. The
+simulator owns ALFRED's limits: a step it answers `truncated` (or `terminated`) ends the episode
+(`Truncated`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from robogpt_shared.clients.perception import frame_request
 from robogpt_shared.contracts.episode import StepRecord
 from robogpt_shared.contracts.perception import FrameResponse
 from robogpt_shared.contracts.simulator import Action, GoalStatus, ObjectState, Observation, StepResult
+from robogpt_shared.ports import PerceptionPort, SimulatorPort
 
 from robogpt_orchestrator.agent.held import without_held
 from robogpt_orchestrator.agent.navigation import MapView, Navigator
@@ -36,13 +38,11 @@ class Sighting:
 
 @dataclass
 class Body:
-    simulator: object
-    perception: object
+    simulator: SimulatorPort
+    perception: PerceptionPort
     sim_episode: str
     map_id: str
     observation: Observation
-    max_steps: int = 1000
-    max_failures: int = 10
     simulator_sightings: bool = True  # gt setting: the simulator's visible objects count as sightings
     on_step: Callable[[StepRecord], Awaitable[None]] | None = None
     plan_step: int | None = None
@@ -81,8 +81,6 @@ class Body:
 
     # ---- acting -------------------------------------------------------------------------------
     async def act(self, name: str, *, object_id: str | None = None, receptacle: str | None = None) -> bool:
-        if self.steps >= self.max_steps or self.failures >= self.max_failures:
-            raise Truncated(f"{self.steps} steps, {self.failures} failed actions")
         action = Action(action=name, object_id=object_id, receptacle_object_id=receptacle)
         if name == "MoveAhead":
             ahead = self.ahead()

@@ -4,7 +4,7 @@ For each plan step: Navigate (skills.find), or the interaction on the visible ta
 whose target is not found after the search calls Re-Plan with the confirmed inventory V-bar_t and
 the rest of the plan, and continues with the rewritten plan (at most `max_replans` times); with
 Re-Plan off, or when it abstains, the episode ends there. ALFRED's limits (1000 steps, 10 failed
-actions) end it too. The goal is judged by the simulator after the last action.
+actions, or the reset's own) end it too: the simulator owns them and says `truncated`. The goal is judged by the simulator after the last action.
 """
 
 from __future__ import annotations
@@ -21,14 +21,13 @@ from robogpt_shared.contracts.replan import Candidate, ReplanRequest
 from robogpt_shared.contracts.simulator import GoalStatus, ResetResponse
 
 from robogpt_orchestrator.agent.body import Body, Truncated
+from robogpt_orchestrator.agent.downstream import Downstream
 from robogpt_orchestrator.agent.skills import SearchBudget, Skills
 
 
 @dataclass
 class LoopOptions:
     replan: bool = True
-    max_steps: int = 1000
-    max_failures: int = 10
     max_replans: int = 3
     spin_at_start: bool = True
     search: SearchBudget = field(default_factory=SearchBudget)
@@ -53,7 +52,7 @@ class Progress:
     on_replan: Callable[[ReplanRecord, list[PlanStep]], Awaitable[None]] | None = None
 
 
-async def run_episode(downstream, reset: ResetResponse, plan: list[PlanStep], options: LoopOptions,
+async def run_episode(downstream: Downstream, reset: ResetResponse, plan: list[PlanStep], options: LoopOptions,
                       progress: Progress | None = None, *, map_id: str | None = None,
                       simulator_sightings: bool = True) -> Outcome:
     progress = progress or Progress()
@@ -62,8 +61,7 @@ async def run_episode(downstream, reset: ResetResponse, plan: list[PlanStep], op
                                                           reset.goal.toggle_type, reset.goal.mrecep_type) if t})
     await downstream.perception.create_map(map_id, CreateMapRequest(targets=targets[:64], scene=reset.scene))
     body = Body(downstream.simulator, downstream.perception, reset.episode_id, map_id, reset.observation,
-                max_steps=options.max_steps, max_failures=options.max_failures, on_step=progress.on_step,
-                simulator_sightings=simulator_sightings)
+                on_step=progress.on_step, simulator_sightings=simulator_sightings)
     skills = Skills(body, budget=options.search)
     replans: list[ReplanRecord] = []
     plan = list(plan)
@@ -104,7 +102,7 @@ async def run_episode(downstream, reset: ResetResponse, plan: list[PlanStep], op
     return Outcome(goal, body.steps, body.failures, plan, replans, reason)
 
 
-async def _replan(downstream, body: Body, plan: list[PlanStep], i: int, options: LoopOptions,
+async def _replan(downstream: Downstream, body: Body, plan: list[PlanStep], i: int, options: LoopOptions,
                   replans: list[ReplanRecord]) -> list[PlanStep] | None:
     if not options.replan or len(replans) >= options.max_replans:
         return None

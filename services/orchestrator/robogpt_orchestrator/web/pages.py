@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from html import escape
-from typing import Any
+from typing import Any, get_args
 
-from robogpt_shared.contracts.orchestrator import EpisodeSummary
+from robogpt_shared.contracts.orchestrator import EpisodeOptions, EpisodeSummary
 from robogpt_shared.contracts.viewer import EvaluationResponse, EvaluationSummary
 
-PLANNER_BACKENDS = ("robo", "template", "hf", "openai")
-PERCEPTION_BACKENDS = ("gt", "learned")
+PERCEPTION_BACKENDS = get_args(EpisodeOptions.model_fields["perception_backend"].annotation)
+DEFAULT_OPTIONS = EpisodeOptions()
 TABLE_COLUMNS = (("sr", "SR"), ("plwsr", "PLWSR"), ("gc", "GC"), ("plwgc", "PLWGC"), ("hlp_acc", "HLP ACC"))
 
 
@@ -69,7 +69,9 @@ def _options(values: tuple[str, ...], selected: str) -> str:
     return "".join(f'<option value="{v}"{" selected" if v == selected else ""}>{v}</option>' for v in values)
 
 
-def index_page(episodes: list[EpisodeSummary], tasks: list[dict[str, str]], evaluations: list[EvaluationSummary]) -> str:
+def index_page(episodes: list[EpisodeSummary], tasks: list[dict[str, str]], evaluations: list[EvaluationSummary],
+               planner_backends: tuple[str, ...]) -> str:
+    """`planner_backends`: what the planner registers (GET /backends), and `reference`."""
     groups: dict[str, list[dict[str, str]]] = {}
     for t in tasks:
         groups.setdefault(t["group"], []).append(t)
@@ -96,9 +98,9 @@ def index_page(episodes: list[EpisodeSummary], tasks: list[dict[str, str]], eval
       placeholder="e.g. Turn left and go to the toilet.&#10;Pick up the soap bottle from the toilet."></textarea>
     <button type="button" id="fill-steps" class="small">Use the task's own steps</button></div>
   <div class="field"><label for="planner">Planner backend</label>
-    <select id="planner" name="planner_backend">{_options(PLANNER_BACKENDS, "robo")}</select></div>
+    <select id="planner" name="planner_backend">{_options(planner_backends, DEFAULT_OPTIONS.planner_backend)}</select></div>
   <div class="field"><label for="perception">Perception backend</label>
-    <select id="perception" name="perception_backend">{_options(PERCEPTION_BACKENDS, "gt")}</select></div>
+    <select id="perception" name="perception_backend">{_options(PERCEPTION_BACKENDS, DEFAULT_OPTIONS.perception_backend)}</select></div>
   <div class="field"><label for="max-steps">Max steps</label>
     <input id="max-steps" name="max_steps" type="number" min="1" max="1000" value="1000" inputmode="numeric"></div>
   <div class="field check"><input id="replan" name="replan" type="checkbox" checked>

@@ -22,7 +22,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from robogpt_shared.contracts.episode import StepRecord
+from robogpt_shared.contracts.episode import EpisodeOptions, StepRecord, TaskSpec
 from robogpt_shared.contracts.simulator import Action, Observation, ResetRequest
 from robogpt_shared.contracts.viewer import FrameNotReady, KnownObject
 from robogpt_shared.geometry import Pose, decode_depth, decode_segmentation
@@ -37,7 +37,7 @@ class ReplaySource(Protocol):
     """An episode to replay: its task, its seed and its recorded actions (they may still grow)."""
 
     key: str  # changes when the recorded actions are rewritten (a new attempt)
-    task: dict[str, Any]
+    task: TaskSpec
     seed: int
     data_dirs: list[Path]
 
@@ -127,9 +127,11 @@ def same_pose(a, b) -> bool:
 
 
 class ReplayCache:
-    def __init__(self, simulator_for: Callable[[], Awaitable[Any]] | Any, *, max_sessions: int = 8,
-                 kept_frames: int = 1000) -> None:
+    def __init__(self, simulator_for: Callable[[], Awaitable[Any]] | Any, *, owns_simulator: bool = False,
+                 max_sessions: int = 8, kept_frames: int = 1000) -> None:
+        """`owns_simulator`: the simulator client `simulator_for` makes is this cache's, closed with it."""
         self._simulator_for = simulator_for
+        self.owns_simulator = owns_simulator
         self._simulator = None
         self.max_sessions = max_sessions
         self.kept_frames = kept_frames
@@ -165,6 +167,9 @@ class ReplayCache:
         for session in list(self.sessions.values()):
             await self._close(session)
         self.sessions.clear()
+        if self.owns_simulator and self._simulator is not None:
+            simulator, self._simulator = self._simulator, None
+            await simulator.aclose()
 
     async def frame(self, source: ReplaySource, k: int) -> tuple[Frame, Session]:
         """Step k of `source` (0: after the reset; n: after the n-th recorded action)."""
@@ -207,7 +212,7 @@ class ReplayCache:
         sim = await self.simulator()
         if session.sim_episode is not None:
             await self._close(session)
-        task = resolve_task(source.task, source.data_dirs, seed=source.seed)
+        task = resolve_task(source.task, source.data_dirs, EpisodeOptions(seed=source.seed))
         reset = await sim.reset(ResetRequest.model_validate({**task.reset.model_dump(), "render": True}))
         session.sim_episode, session.at = reset.episode_id, 0
         session.kept.clear()

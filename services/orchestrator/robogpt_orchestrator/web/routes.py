@@ -22,7 +22,8 @@ from typing import Annotated
 from fastapi import APIRouter, Path as PathParam
 from fastapi.responses import HTMLResponse, Response
 
-from robogpt_shared.contracts.episode import EpisodeNotFound
+from robogpt_shared import alfred
+from robogpt_shared.contracts.episode import REFERENCE_PLANNER, EpisodeNotFound, EpisodeOptions
 from robogpt_shared.contracts.viewer import (
     EvaluationListResponse,
     EvaluationNotFound,
@@ -61,15 +62,11 @@ def _static(name: str) -> bytes:
 def shipped_tasks(data_dirs: list[Path], limit: int = 200) -> list[dict[str, str]]:
     """The task picker: the shipped valid_seen, unseen_dev and unseen_test trajectories, then traj_data.json
     files in the data folders."""
-    from robogpt_simulator.dataset import load_split
-
-    from robogpt_orchestrator.evaluation import step_instructions
-    from robogpt_orchestrator.tasks import _annotation
-
     tasks = [{"group": f"ALFRED {split} (shipped)", "value": f"trajectory:{tid}",
-              "label": tid.split("/", 1)[1], "instruction": _annotation(row, 0) or "",
-              "steps": "\n".join(step_instructions(row) or [])}
-             for split in ("valid_seen", "unseen_dev", "unseen_test") for tid, row in sorted(load_split(split).items())]
+              "label": tid.split("/", 1)[1], "instruction": alfred.annotation(row, 0) or "",
+              "steps": "\n".join(alfred.step_instructions(row) or [])}
+             for split in ("valid_seen", "unseen_dev", "unseen_test")
+             for tid, row in sorted(alfred.load_split(split).items())]
     files = []
     for root in data_dirs:
         root = Path(root)
@@ -111,7 +108,9 @@ def build_web_router(service: EpisodeService, store: EpisodeStore, replay: Repla
         if "tasks" not in task_cache:
             task_cache["tasks"] = shipped_tasks(data_dirs)
         listed = await service.list(None, 50)
-        return html(pages.index_page(listed.episodes, task_cache["tasks"], evaluations.list()))
+        known = await service.planner_backends() if service.planner_backends is not None else None
+        backends = (*(known or (EpisodeOptions().planner_backend,)), REFERENCE_PLANNER)
+        return html(pages.index_page(listed.episodes, task_cache["tasks"], evaluations.list(), backends))
 
     @router.get("/episodes/{episode_id}/view", response_class=HTMLResponse, include_in_schema=False)
     async def episode_view(episode_id: str) -> HTMLResponse:

@@ -16,7 +16,14 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from robogpt_shared.contracts.episode import EpisodeMetrics, EpisodeState, EpisodeStatus, ReplanRecord, StepRecord
+from robogpt_shared.contracts.episode import (
+    EpisodeMetrics,
+    EpisodeState,
+    EpisodeStatus,
+    ReplanRecord,
+    StepRecord,
+    TaskSpec,
+)
 from robogpt_shared.contracts.viewer import (
     EvaluationEpisode,
     EvaluationNotFound,
@@ -25,7 +32,8 @@ from robogpt_shared.contracts.viewer import (
     ReplayEpisode,
 )
 from robogpt_shared.store import EpisodeStore
-from robogpt_orchestrator.evaluation import unpack_step
+from robogpt_orchestrator.results import unpack_step
+from robogpt_orchestrator.tasks import parse_task
 
 NAME = re.compile(r"^[A-Za-z0-9._-]{1,128}$")
 MAX_RESULTS_BYTES = 256 * 1024 * 1024
@@ -44,15 +52,15 @@ class EpisodeSource:
         return f"episode:{self.state.episode_id}:{self.state.attempt}"
 
     @property
-    def task(self) -> dict[str, Any]:
+    def task(self) -> TaskSpec:
         return self.state.task
 
     @property
     def seed(self) -> int:
-        return int(self.state.options.get("seed", 0))
+        return self.state.options.seed
 
     async def count(self) -> int:
-        return int(await self.store.redis.llen(self.store._steps_key(self.state.episode_id)))
+        return await self.store.count_steps(self.state.episode_id)
 
     async def records(self, start: int, stop: int) -> list[StepRecord]:
         if stop <= start:
@@ -62,7 +70,8 @@ class EpisodeSource:
     def episode(self) -> ReplayEpisode:
         s = self.state
         return ReplayEpisode(source="episode", episode_id=s.episode_id, status=s.status, instruction=s.instruction,
-                             task=s.task, options=s.options, plan=[p.text for p in s.plan], step_index=s.step_index,
+                             task=s.task.model_dump(mode="json"), options=s.options.model_dump(mode="json"),
+                             plan=[p.text for p in s.plan], step_index=s.step_index,
                              steps_taken=s.steps_taken, failed_actions=s.failed_actions, replans=s.replans,
                              metrics=s.metrics, failure=s.failure, live=not s.status.finished)
 
@@ -128,11 +137,11 @@ class EvaluationRow:
         return isinstance(self.row.get("task"), dict) and isinstance(self.row.get("steps"), list)
 
     @property
-    def task(self) -> dict[str, Any]:
+    def task(self) -> TaskSpec:
         task = dict(self.row.get("task") or {})
         if task.get("file"):
             task["file"] = str(self.folder / task["file"])  # relative to the evaluation folder
-        return task
+        return parse_task(task)
 
     @property
     def data_dirs(self) -> list[Path]:
