@@ -7,9 +7,12 @@ shipped split (`valid_seen`, `unseen_dev`, `unseen_test`), or a `.jsonl` episode
 ALFRED trajectory is one episode (`annotations="all"`; "first" keeps annotation 0); `sample` takes an
 even share of trajectories across task types. Each item runs the in-process loop (simulator,
 perception, planner and Re-Plan built in the worker process) under each ablation; `--workers N` runs
-N processes. Results are appended to `results.jsonl` in the output folder as they finish, so a
-second run skips what is done (resumable). An item that is refused or crashes is scored as an
-agent that did nothing (`null_metrics`); report.py makes the tables.
+N processes. The episode limits (`--max-steps`, `--max-failures`) and the seed are the same for
+every ablation and recorded in each row's options. Results are appended to `results.jsonl` in the
+output folder as they finish, so a second run skips what is done (resumable; a rerun under other
+settings is refused: `check_rows`). An item that is refused or crashes is scored as an agent that
+did nothing (`null_metrics`); report.py makes the tables. With `videos` (robogpt_cli.video.EvalVideos)
+each finished row that asks for one is replayed into `videos/<key>__<ablation>.mp4`.
 """
 
 from __future__ import annotations
@@ -100,10 +103,10 @@ def legend(names: list[str]) -> dict[str, str]:
     return out
 
 
-def setting(*, split: str | None, paths: list[str], with_steps: bool, annotations: str, ablations: list[str]
-            ) -> dict[str, str]:
+def setting(*, split: str | None, paths: list[str], with_steps: bool, annotations: str, ablations: list[str],
+            limits: dict[str, int] | None = None) -> dict[str, str]:
     """What a table was measured in: simulator, perception and planner per ablation, instructions,
-    annotations, the items, and the commit."""
+    annotations, the episode limits and seed (`run_limits`), the items, and the commit."""
     import subprocess
 
     try:
@@ -116,7 +119,20 @@ def setting(*, split: str | None, paths: list[str], with_steps: bool, annotation
             "planner": ", ".join(f"{a}: {ablation_options(a)['planner_backend']}" for a in ablations),
             "instructions": "goal + step-by-step" if with_steps else "goal only",
             "annotations": "all per trajectory" if annotations == "all" else "the first per trajectory",
+            **({"limits": ", ".join(f"{k} {v}" for k, v in limits.items())} if limits else {}),
             "items": split or ", ".join(paths), "commit": commit}
+
+
+LIMIT_KEYS = ("max_steps", "max_failures", "seed")
+
+
+def run_limits(max_steps: int | None = None, max_failures: int | None = None, seed: int | None = None
+               ) -> dict[str, int]:
+    """The episode limits and seed of a run (every ablation's), EpisodeOptions' defaults where not given."""
+    given = {"max_steps": max_steps, "max_failures": max_failures, "seed": seed}
+    out = {k: EpisodeOptions.model_fields[k].default if given[k] is None else given[k] for k in LIMIT_KEYS}
+    EpisodeOptions(**out)  # in range, or ValidationError
+    return out
 
 
 @dataclass
@@ -212,12 +228,12 @@ def _init(redis_url: str) -> None:
     _FACTORY = InProcessFactory(redis_url)
 
 
-def run_item(item: Item, ablation: str) -> dict[str, Any]:
-    return _LOOP.run_until_complete(_run(item, ablation))
+def run_item(item: Item, ablation: str, limits: dict[str, int] | None = None) -> dict[str, Any]:
+    return _LOOP.run_until_complete(_run(item, ablation, limits))
 
 
-async def _run(item: Item, ablation: str) -> dict[str, Any]:
-    options = EpisodeOptions(**ablation_options(ablation))
+async def _run(item: Item, ablation: str, limits: dict[str, int] | None = None) -> dict[str, Any]:
+    options = EpisodeOptions(**ablation_options(ablation), **run_limits(**(limits or {})))
     instruction, steps_given = item.instruction or "", item.steps or []
     row: dict[str, Any] = {"key": item.key, "ablation": ablation, "instruction": instruction,
                            "step_instructions": steps_given, "options": options.model_dump(mode="json")}
@@ -239,19 +255,19 @@ async def _run(item: Item, ablation: str) -> dict[str, Any]:
                 "replan_records": [r.model_dump(mode="json") for r in result.outcome.replans] if result.outcome else []}
     except Exception as exc:  # noqa: BLE001 - one bad item is a failed episode, not a failed evaluation
         code = getattr(exc, "code", None)
-        null = await null_metrics(downstream, item) if downstream is not None else None
+        null = await null_metrics(downstream, item, options) if downstream is not None else None
         row |= {"metrics": null and null.model_dump(mode="json"), "status": "failed", "not_run": True,
                 "failure": code or f"{type(exc).__name__}: {str(exc)[:200]}"}
     row["steps"] = steps
     return row
 
 
-async def null_metrics(downstream, item: Item) -> EpisodeMetrics | None:
+async def null_metrics(downstream, item: Item, options: EpisodeOptions | None = None) -> EpisodeMetrics | None:
     """What ALFRED scores for an agent that stops at once: the task reset, its goal conditions as they
     stand at the start (their real total), the expert's length, 0 steps, the plan wrong. None when the
     task itself cannot be reset (there is no goal to count)."""
     try:
-        task = item.resolve(EpisodeOptions())
+        task = item.resolve(options or EpisodeOptions())  # the run's seed: the same scene
         reset = await downstream.simulator.reset(task.reset)
         try:
             goal = (await downstream.simulator.goal(reset.episode_id)).status
@@ -286,17 +302,23 @@ class StaleResults(ValueError):
 SETTING_KEYS = tuple(FULL)
 
 
-def check_rows(rows: list[dict[str, Any]], names: list[str]) -> None:
+def check_rows(rows: list[dict[str, Any]], names: list[str], limits: dict[str, int] | None = None) -> None:
     """Refuses rows of `names` whose recorded options are not the ablation's options today (a folder
-    from before a definition changed: resuming or tabling it would mix two settings under one name)."""
-    want = {name: {k: ablation_options(name)[k] for k in SETTING_KEYS} for name in names}
+    from before a definition changed), or ran under other episode limits or another seed than
+    `limits` (`run_limits`; EpisodeOptions' defaults when None): resuming or tabling them would mix
+    two settings under one name. A row that records no limit ran under the default."""
+    limits = run_limits(**(limits or {}))
+    want = {name: {**{k: ablation_options(name)[k] for k in SETTING_KEYS}, **limits} for name in names}
+    defaults = run_limits()
     for r in rows:
         if r["ablation"] not in want or r.get("options") is None:
             continue
-        got = {k: r["options"].get(k) for k in SETTING_KEYS}
+        got = {**{k: r["options"].get(k) for k in SETTING_KEYS},
+               **{k: r["options"].get(k, defaults[k]) for k in LIMIT_KEYS}}
         if got != want[r["ablation"]]:
-            raise StaleResults(f"{r['key']!r} under {r['ablation']!r} ran with {got}, but {r['ablation']!r} is now "
-                               f"{want[r['ablation']]}: use another --out")
+            changed = {k: v for k, v in want[r["ablation"]].items() if got[k] != v}
+            raise StaleResults(f"{r['key']!r} under {r['ablation']!r} ran with {got}, but this run asks for "
+                               f"{changed}: use another --out (or the settings it ran with)")
 
 
 def done_keys(rows: list[dict[str, Any]]) -> set[tuple[str, str]]:
@@ -304,31 +326,64 @@ def done_keys(rows: list[dict[str, Any]]) -> set[tuple[str, str]]:
 
 
 def run_all(items: list[Item], ablations: list[str], out: Path, *, workers: int, redis_url: str,
-            progress=None) -> None:
+            progress=None, limits: dict[str, int] | None = None, videos=None) -> None:
+    """Runs what results.jsonl does not hold yet. `progress(n, total, row)`: after each row (row None
+    at the start). `videos` (an EvalVideos): each new row's video, then those of the rows already
+    done that lack one."""
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.jsonl"
     runs = list(dict.fromkeys(canonical(ab) for ab in ablations))
+    limits = run_limits(**(limits or {}))
     rows = read_rows(results)
-    check_rows(rows, runs)
+    check_rows(rows, runs, limits)
     done = done_keys(rows)
     todo = [(it, ab) for ab in runs for it in items if (ab, it.key) not in done]
     if progress is not None:
-        progress(0, len(todo))
-    if not todo:
-        return
-    with ProcessPoolExecutor(max_workers=workers, initializer=_init, initargs=(redis_url,)) as pool, \
-            results.open("a") as fh:
-        futures = {pool.submit(run_item, it, ab): it for it, ab in todo}
-        for n, f in enumerate(as_completed(futures), 1):
-            fh.write(json.dumps({**f.result(), "task": replay_task(futures[f], out)}) + "\n")
-            fh.flush()
-            if progress is not None:
-                progress(n, len(todo))
+        progress(0, len(todo), None)
+    if todo:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_init, initargs=(redis_url,)) as pool, \
+                results.open("a") as fh:
+            futures = {pool.submit(run_item, it, ab, limits): it for it, ab in todo}
+            for n, f in enumerate(as_completed(futures), 1):
+                row = {**f.result(), "task": replay_task(futures[f], out)}
+                fh.write(json.dumps(row) + "\n")
+                fh.flush()
+                if videos is not None:
+                    videos.add(row)
+                if progress is not None:
+                    progress(n, len(todo), row)
+    if videos is not None:
+        wanted = {(ab, it.key) for ab in runs for it in items}
+        for row in rows:
+            if (row.get("ablation"), row.get("key")) in wanted:
+                videos.add(row)
 
 
-def table(results: Path, ablations: list[str], keys: set[str] | None = None) -> dict[str, dict[str, Any]]:
+class RunningSR:
+    """The success rate over the rows finished so far, per ablation (the progress bar's column)."""
+
+    def __init__(self) -> None:
+        self.counts: dict[str, list[int]] = {}
+
+    def add(self, row: dict[str, Any]) -> None:
+        n = self.counts.setdefault(str(row.get("ablation")), [0, 0])
+        n[0] += bool((row.get("metrics") or {}).get("success"))
+        n[1] += 1
+
+    def text(self) -> str:
+        if not self.counts:
+            return "SR -"
+        parts = [(ab, ok, n) for ab, (ok, n) in self.counts.items()]
+        if len(parts) == 1:
+            _, ok, n = parts[0]
+            return f"SR {100 * ok / n:.1f}% ({ok}/{n})"
+        return "SR " + " · ".join(f"{ab} {100 * ok / n:.0f}% ({ok}/{n})" for ab, ok, n in parts)
+
+
+def table(results: Path, ablations: list[str], keys: set[str] | None = None,
+          limits: dict[str, int] | None = None) -> dict[str, dict[str, Any]]:
     """The tables over results.jsonl (report.tables), one per ablation under its one name."""
     names = list(dict.fromkeys(map(canonical, ablations)))
     rows = read_rows(results)
-    check_rows(rows, names)
+    check_rows(rows, names, limits)
     return tables(rows, names, keys)

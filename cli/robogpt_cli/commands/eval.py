@@ -39,21 +39,46 @@ def episodes(
     with_steps: Annotated[bool, typer.Option("--with-steps", help="plan from the goal and the annotation's "
                                                                   "step-by-step instructions (ALFRED's high + "
                                                                   "low-level setting); use its own --out")] = False,
+    max_steps: Annotated[int | None, typer.Option(min=1, max=1000, help="end an episode after N actions "
+                                                                       "(default 1000, ALFRED's)")] = None,
+    max_failures: Annotated[int | None, typer.Option(min=1, max=10, help="end an episode after N failed "
+                                                                    "actions (default 10, ALFRED's)")] = None,
+    seed: Annotated[int | None, typer.Option(min=0, max=2**31 - 1, help="the episodes' seed (default 0): "
+                                                                    "procedural scenes and the simulator")] = None,
+    videos: Annotated[str | None, typer.Option(help="failures or all: also replay those episodes into "
+                                                    "videos/<key>__<ablation>.mp4 in --out")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print the JSON summary only")] = False,
 ) -> None:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+    """Run the agent on ALFRED episodes per ablation: Table I (SR, PLWSR, GC, PLWGC, HLP ACC).
+
+    Every item runs under every --ablation in process (--workers N processes), with the same
+    --max-steps, --max-failures and --seed; rows go to --out/results.jsonl as they finish (the
+    progress bar shows the running SR and an ETA), then table.md, .json, .csv and .png. A rerun into
+    the same --out resumes; one with other settings is refused. --videos failures|all also writes
+    the viewer's video of those episodes into --out/videos/."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
     from robogpt_cli.evaluation import (
+        RunningSR,
         StaleResults,
         UnknownAblation,
         canonical,
         legend,
         load_items,
         run_all,
+        run_limits,
         sample,
         setting,
         table,
     )
+    from robogpt_cli.video import VIDEO_CHOICES, EvalVideos
     from robogpt_orchestrator.report import chart_png, csv_text, markdown
     from robogpt_shared.redis_server import EmbeddedRedis
 
@@ -65,21 +90,42 @@ def episodes(
         raise typer.BadParameter("give PATH... or --split")
     if annotations not in ("all", "first"):
         raise typer.BadParameter("--annotations is all or first")
+    if videos is not None and videos not in VIDEO_CHOICES:
+        raise typer.BadParameter(f"--videos is {' or '.join(VIDEO_CHOICES)}")
+    limits = run_limits(max_steps, max_failures, seed)
     items = sample(list(load_items(paths or [], split, with_steps=with_steps, annotations=annotations)),
                    every=every, limit=limit)
     redis = EmbeddedRedis(data_dir=out / "redis", appendonly=False).start()
+    sr = RunningSR()
+    writer = None
+    if videos:
+        writer = EvalVideos(out, videos, warn=lambda text: console.print(f"[yellow]{text}[/yellow]"))
+
+    def progress(bar, task, n: int, total: int, row) -> None:
+        if row is not None:
+            sr.add(row)
+        bar.update(task, completed=n, total=total, sr=sr.text())
+
     try:
         with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
-                      TimeElapsedColumn(), console=console) as bar:
-            task = bar.add_task(f"{len(items)} episodes x {len(ablations)} ablations", total=None)
-            run_all(items, ablations, out, workers=workers, redis_url=redis.url,
-                    progress=lambda n, total: bar.update(task, completed=n, total=total))
+                      TextColumn("{task.fields[sr]}"), TimeElapsedColumn(), TextColumn("ETA"),
+                      TimeRemainingColumn(), console=console) as bar:
+            task = bar.add_task(f"{len(items)} episodes x {len(ablations)} ablations", total=None,
+                                sr=sr.text())
+            run_all(items, ablations, out, workers=workers, redis_url=redis.url, limits=limits, videos=writer,
+                    progress=lambda n, total, row: progress(bar, task, n, total, row))
     except StaleResults as exc:
         raise typer.BadParameter(str(exc), param_hint="--out") from exc
     finally:
         redis.stop()
-    summary = table(out / "results.jsonl", ablations, {i.key for i in items})
-    where = setting(split=split, paths=paths or [], with_steps=with_steps, annotations=annotations, ablations=ablations)
+        if writer is not None:
+            writer.close()
+    if writer is not None:
+        console.print(f"videos: {len(writer.written)} written into {writer.folder}"
+                      + (f", {len(writer.failed)} could not be made" if writer.failed else ""))
+    summary = table(out / "results.jsonl", ablations, {i.key for i in items}, limits)
+    where = setting(split=split, paths=paths or [], with_steps=with_steps, annotations=annotations,
+                    ablations=ablations, limits=limits)
     (out / "table.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / "setting.json").write_text(json.dumps(where, indent=1) + "\n")
     (out / "table.md").write_text(markdown(summary, where, legend(ablations)) + "\n")

@@ -125,11 +125,16 @@ def index_page(episodes: list[EpisodeSummary], tasks: list[dict[str, str]], eval
 
 
 def episode_page(title: str, replay_url: str, events_url: str | None, back: tuple[str, str]) -> str:
+    """The episode page; its video (`…/video.mp4`, `…/video.gif` beside `replay_url`) is offered once it ends."""
     events = f' data-events="{escape(events_url)}"' if events_url else ""
+    video = replay_url.removesuffix("/replay") + "/video"
     body = f"""<p class="crumbs"><a href="{escape(back[0])}">{escape(back[1])}</a></p>
 <div id="viewer" data-replay="{escape(replay_url)}"{events}>
 <h1 id="instruction">{escape(title)}</h1>
 <p class="meta"><span id="status" class="status">loading…</span> <span id="task-ref"></span></p>
+<p id="downloads" hidden><a id="download-video" href="{escape(video)}.mp4" download
+  title="the RGB view and the top-down map, one frame per step">Download video</a> (MP4, or
+  <a id="download-gif" href="{escape(video)}.gif" download>GIF</a>; replayed when asked, so a long episode takes a while)</p>
 <div class="grid">
   <section class="card frames" aria-labelledby="frames-h">
     <h2 id="frames-h">What the robot sees</h2>

@@ -7,19 +7,21 @@
     GET /episodes/{id}/frames/{k}/{view}.png      rgb | depth | segmentation of step k
     GET /evaluations, /evaluations/{name}         JSON; /evaluations/{name}/view the comparison page
     GET /evaluations/{name}/table.png             the folder's chart
-    GET /evaluations/{name}/episodes/{i}/...      view, replay, frames: as for an episode
+    GET /episodes/{id}/video.{mp4,gif}            the finished episode as a video (web/video.py), ?fps=N
+    GET /evaluations/{name}/episodes/{i}/...      view, replay, frames, video: as for an episode
     GET /static/{file}                            viewer.css, viewer.js, index.js, evaluation.js
 """
 
 from __future__ import annotations
 
+import asyncio
 import re
 from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Annotated
 
-from fastapi import APIRouter, Path as PathParam
+from fastapi import APIRouter, Path as PathParam, Query
 from fastapi.responses import HTMLResponse, Response
 
 from robogpt_shared import alfred
@@ -37,6 +39,7 @@ from robogpt_orchestrator.service import EpisodeService
 from robogpt_orchestrator.web import pages
 from robogpt_orchestrator.web.replay import VIEWS, ReplayCache
 from robogpt_orchestrator.web.sources import NAME, EpisodeSource, Evaluations
+from robogpt_orchestrator.web.video import DEFAULT_FPS, FORMATS, MAX_FPS, EpisodeNotFinished, render_video
 
 EPISODE_ID = re.compile(r"^[A-Za-z0-9_-]{1,128}$")
 EpisodeId = Annotated[str, PathParam(min_length=1, max_length=128, pattern=r"^[A-Za-z0-9_-]+$")]
@@ -44,6 +47,9 @@ EvalName = Annotated[str, PathParam(min_length=1, max_length=128, pattern=NAME.p
 Step = Annotated[int, PathParam(ge=0, le=1000)]
 Index = Annotated[int, PathParam(ge=0, le=10_000_000)]
 View = Annotated[str, PathParam(pattern=r"^(rgb|depth|segmentation)$")]
+VideoFormat = Annotated[str, PathParam(pattern=r"^(mp4|gif)$")]
+Fps = Annotated[float, Query(gt=0, le=MAX_FPS, description="frames (steps) per second")]
+VIDEO_RESPONSES = {200: {"content": {media: {} for media in FORMATS.values()}}}
 STATIC = {"viewer.css": "text/css", "viewer.js": "text/javascript", "index.js": "text/javascript",
           "evaluation.js": "text/javascript"}
 NO_STORE = {"Cache-Control": "no-store"}
@@ -204,5 +210,31 @@ def build_web_router(service: EpisodeService, store: EpisodeStore, replay: Repla
                 responses={200: {"content": {"image/png": {}}}})
     async def evaluation_frame_png(name: EvalName, index: Index, k: Step, view: View) -> Response:
         return await frame_png(_row(name, index), k, view)
+
+    # ---- videos (one at a time: each is a replay of its own on the simulator) -------------------
+    video_lock = asyncio.Lock()
+
+    async def video(source, fmt: str, fps: float, name: str) -> Response:
+        async with video_lock:
+            data, info = await render_video(await replay.simulator(), source, fmt=fmt, fps=fps)
+        headers = {**NO_STORE, "Content-Disposition": f'attachment; filename="{name}.{fmt}"'}
+        if info.diverged_at is not None:
+            headers["X-Replay-Diverged-At"] = str(info.diverged_at)
+        return Response(data, media_type=FORMATS[fmt], headers=headers)
+
+    @router.get("/episodes/{episode_id}/video.{fmt}", response_class=Response, responses=VIDEO_RESPONSES)
+    async def episode_video(episode_id: EpisodeId, fmt: VideoFormat, fps: Fps = DEFAULT_FPS) -> Response:
+        source = await episode_source(episode_id)
+        if not source.state.status.finished:
+            status = source.state.status.value
+            raise EpisodeNotFinished(f"episode {episode_id} is {status}: its video is made once it ends",
+                                     detail={"status": status})
+        return await video(source, fmt, fps, f"episode-{episode_id}")
+
+    @router.get("/evaluations/{name}/episodes/{index}/video.{fmt}", response_class=Response,
+                responses=VIDEO_RESPONSES)
+    async def evaluation_video(name: EvalName, index: Index, fmt: VideoFormat,
+                               fps: Fps = DEFAULT_FPS) -> Response:
+        return await video(_row(name, index), fmt, fps, f"{name}-{index}")
 
     return router

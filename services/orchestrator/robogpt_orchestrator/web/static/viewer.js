@@ -10,7 +10,7 @@
     status: $("status"), task: $("task-ref"), waiting: $("waiting"), views: $("views"),
     slider: $("step-slider"), counter: $("step-counter"), prev: $("prev"), next: $("next"),
     follow: $("follow"), note: $("frame-note"), map: $("map"), plan: $("plan"), replans: $("replans"),
-    metrics: $("metrics"), log: $("log"),
+    metrics: $("metrics"), log: $("log"), downloads: $("downloads"),
     img: { rgb: $("view-rgb"), depth: $("view-depth"), segmentation: $("view-segmentation") },
   };
   const st = { episode: null, steps: [], frames: "", shown: -1, wanted: 0, loading: false, info: null,
@@ -252,6 +252,7 @@
     if (st.subgoal == null && st.episode.live) st.subgoal = st.episode.step_index;
     renderStatus(); renderPlan(); renderReplans(); renderMetrics(); renderLog(); setRange();
     if (!st.episode.live) ui.follow.parentElement.hidden = true;
+    if (ui.downloads) ui.downloads.hidden = st.episode.live;  // a video is of a finished episode
     if (!st.episode.live && !st.steps.length) text(ui.waiting, "No frames: this episode ended before its first action.");
     if (first) {
       if (st.steps.length) {
