@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import asyncio
 import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
@@ -17,6 +19,7 @@ from rich.table import Table
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, help="RoboPlanner: evaluate plans (HLP ACC).")
 console = Console()
+progress_console = Console(stderr=True)  # the bar goes to stderr: stdout keeps the table or the JSON
 
 EvalFile = Annotated[Path, typer.Argument(exists=True, dir_okay=False, readable=True,
                                           help="JSONL (or .jsonl.zst): instruction + plan or ALFRED task fields.")]
@@ -29,6 +32,20 @@ def _group() -> None:
 
 def _pct(x: float) -> str:
     return f"{100 * x:.1f}%"
+
+
+@contextmanager
+def eval_progress(description: str, total: int, bar_console: Console) -> Iterator[Callable[[int, int], None]]:
+    """A rich progress bar on `bar_console` (stderr) while `total` items are evaluated; it yields the
+    `progress(done, total)` callback the evaluation calls. Only on a terminal: piped or captured
+    output (scripts, CI, `--json > file` with stderr redirected too) gets no bar."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn, TimeRemainingColumn
+
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), TimeRemainingColumn(), console=bar_console,
+                  disable=not bar_console.is_terminal) as bar:
+        task = bar.add_task(description, total=total)
+        yield lambda done, of: bar.update(task, completed=done, total=of)
 
 
 @app.command("eval")
@@ -68,7 +85,9 @@ def eval_(
         settings = PlannerSettings(backends=[backend], default_backend=backend) if backend else PlannerSettings()
         service = build_service(settings)
         await service.warmup()
-        return await evaluate(service, records, backend=backend, with_steps=with_steps, perturbation=perturb)
+        with eval_progress(f"planning {len(records)} instructions", len(records), progress_console) as progress:
+            return await evaluate(service, records, backend=backend, with_steps=with_steps, perturbation=perturb,
+                                  progress=progress)
 
     try:
         result = asyncio.run(run())

@@ -16,8 +16,11 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from robogpt_cli.commands.plan import eval_progress
+
 app = typer.Typer(no_args_is_help=True, add_completion=False, help="Re-Plan: evaluate target substitution.")
 console = Console()
+progress_console = Console(stderr=True)  # the bar goes to stderr: stdout keeps the table or the JSON
 
 CasesFile = Annotated[Path, typer.Argument(exists=True, dir_okay=False, readable=True,
                                            help="JSONL cases {target, inventory, expected, acceptable}.")]
@@ -79,7 +82,8 @@ def eval_(
     cases = _cases(file)
     service = _service(threshold, llm_base_url, llm_model)
     try:
-        preds = asyncio.run(predict(service, cases, strategy=chosen))
+        with eval_progress(f"re-planning {len(cases)} cases", len(cases), progress_console) as progress:
+            preds = asyncio.run(predict(service, cases, strategy=chosen, progress=progress))
     except ServiceError as exc:
         console.print(f"[red]{exc.code}[/]: {exc.message}")
         raise typer.Exit(1) from exc

@@ -93,12 +93,16 @@ def request_for(case: ReplanCase, threshold: float | None = None, strategy: Repl
 
 async def predict(
     service: ReplanService, cases: Iterable[ReplanCase], *, threshold: float | None = None,
-    strategy: ReplanStrategy | None = None,
+    strategy: ReplanStrategy | None = None, progress: Callable[[int, int], None] | None = None,
 ) -> list[tuple[str | None, float]]:
+    """`progress(done, total)` is called after each case (a CLI's progress bar)."""
+    cases = list(cases)
     out = []
     for case in cases:
         r = await service.replan(request_for(case, threshold, strategy))
         out.append((r.replacement, r.similarity))
+        if progress is not None:
+            progress(len(out), len(cases))
     return out
 
 

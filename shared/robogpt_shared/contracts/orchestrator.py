@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Annotated, Any, Literal
+from typing import Annotated
 
-from pydantic import Field, StringConstraints
+from pydantic import ConfigDict, Field, StringConstraints
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.episode import (  # noqa: F401 - the task and options models are the API's too
@@ -19,7 +19,7 @@ from robogpt_shared.contracts.episode import (  # noqa: F401 - the task and opti
     TaskSpec,
 )
 from robogpt_shared.contracts.plan import PlanStep
-from robogpt_shared.kit.errors import Conflict, InvalidInput, NotFound
+from robogpt_shared.kit.errors import Conflict, InvalidInput
 
 Instruction = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=2000)]
 
@@ -27,6 +27,13 @@ Instruction = Annotated[str, StringConstraints(strip_whitespace=True, min_length
 class CreateEpisodeRequest(Contract):
     """`step_instructions`: optional step-by-step instructions, passed to the planner with the goal
     (ALFRED's "goal + step-by-step" setting, as its trajectories' `high_descs`)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"instruction": "Move a bottle from the counter to the drawer.",
+         "task": {"kind": "alfred",
+                  "trajectory": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518",
+                  "annotation": 0},
+         "options": {"planner_backend": "robo", "perception_backend": "gt", "replan": True}}]})
 
     instruction: Instruction
     step_instructions: list[Instruction] | None = Field(default=None, max_length=64)

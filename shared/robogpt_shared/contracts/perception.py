@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.geometry import FRAME_SIZE, Pose
@@ -94,6 +94,9 @@ class CreateMapRequest(Contract):
     the small types in `targets` and `candidates` and their relatives (every kind of bottle for
     Glassbottle, the sliced form of a sliceable type)."""
 
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"targets": ["Apple"], "candidates": ["Tomato", "Potato"], "scene": "FloorPlan1"}]})
+
     targets: list[str] = Field(default_factory=list, max_length=64, description="goal object types")
     candidates: list[str] = Field(default_factory=list, max_length=64, description="Re-Plan candidate types")
     scene: str | None = Field(None, max_length=32, description='ALFRED floor plan, e.g. "FloorPlan12" or "12"')
@@ -126,6 +129,25 @@ class FrameInstance(Contract):
 
 
 class FrameRequest(Contract):
+    # an 8 x 8 frame of a dining table and an apple, with its ground truth
+    # (robogpt_perception.synthetic.frame_payload)
+    model_config = ConfigDict(json_schema_extra={"examples": [{
+        "rgb": "iVBORw0KGgoAAAANSUhEUgAAAAgAAAAICAIAAABLbSncAAAASElEQVQIHW3BoQ3AMAwEwP9lssevE1Be"
+               "UGRg7i2MMps3qBTJzHesFCasFCasFCas1Ps9uNwCjXsdNLdA414HzS3QWClMWClMfk5kE+GqR7hzAAAA"
+               "AElFTkSuQmCC",
+        "depth": "XrrJQV66yUFeuslBXrrJQV66yUFeuslBXrrJQV66yUE/fAZBP3wGQT98BkE/fAZBP3wGQT98BkE/fAZB"
+                 "P3wGQeVhoUDlYaFA5WGhQOVhoUDlYaFA5WGhQOVhoUDlYaFA2YtmQHMlAEBzJQBAcyUAQNmLZkDZi2ZA"
+                 "2YtmQNmLZkBB69c/QevXP0Hr1z9B69c/VFAzQFRQM0BUUDNAVFAzQJB77D+Qe+w/kHvsP5B77D8WthJA"
+                 "FrYSQBa2EkAWthJA1kf4P9ZH+D/WR/g/1kf4P9ZH+D/WR/g/1kf4P9ZH+D8xLdc/MS3XPzEt1z8xLdc/"
+                 "MS3XPzEt1z8xLdc/MS3XPw==",
+        "segmentation": "iVBORw0KGgoAAAANSUhEUgAAAAgAAAAIEAAAAACx9D0UAAAAKklEQVQIHVXBwQ3AIAwAMV/Zf2WECq/Y"
+                        "yZAMyZB8ftuV5dmuLM92JUMyHLNsAxHbKXHOAAAAAElFTkSuQmCC",
+        "instances": [{"id": 1, "object_type": "Floor"},
+                      {"id": 3, "object_type": "DiningTable", "object_id": "DiningTable|3"},
+                      {"id": 4, "object_type": "Apple", "object_id": "Apple|4"}],
+        "pose": {"x": 0.0, "z": 0.0, "rotation": 0.0, "horizon": 30.0, "camera_height": 1.576},
+        "step": 0, "width": 8, "height": 8}]})
+
     rgb: str = Field(description="base64 PNG, RGB")
     depth: str | None = Field(None, description="base64 float32 little-endian, metres, planar depth")
     segmentation: str | None = Field(None, description="base64 16-bit PNG of instance ids")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.plan import PlanStep
@@ -33,6 +33,9 @@ class PlanRequest(Contract):
     step-by-step instructions (ALFRED's "high + low-level" setting); `backend` picks a registered
     backend (default: the service's default backend).
     """
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"instruction": "Put a heated egg on the counter.", "prefix": "There is a stove and no microwave."}]})
 
     instruction: str = Field(..., min_length=1, max_length=MAX_INSTRUCTION_CHARS)
     prefix: str | None = Field(None, max_length=MAX_INSTRUCTION_CHARS)
@@ -67,6 +70,13 @@ class PlanResponse(Contract):
 
 class PlanBatchRequest(Contract):
     """Many instructions; `backend` applies to every item that does not name its own."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"items": [{"instruction": "Put a clean bar of soap in the tub."},
+                   {"instruction": "Move a bottle from the counter to the drawer.",
+                    "steps": ["Walk to the left kitchen sink behind you.", "Grab a bottle from the sink.",
+                              "Walk back and locate the bottom-left count drawer under the left sink.",
+                              "Place the bottle in that drawer."]}]}]})
 
     items: list[PlanRequest] = Field(..., min_length=1, max_length=MAX_BATCH)
     backend: str | None = Field(None, min_length=1, max_length=64)

@@ -15,7 +15,7 @@ from __future__ import annotations
 from enum import StrEnum
 from typing import Literal
 
-from pydantic import Field, field_validator
+from pydantic import ConfigDict, Field, field_validator
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.plan import PlanStep
@@ -58,6 +58,14 @@ class Candidate(Contract):
 
 
 class ReplanRequest(Contract):
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"target": "Mug",
+         "candidates": [{"object_type": "Cup", "pixels": 1450}, {"object_type": "Bowl", "pixels": 900},
+                        {"object_type": "Apple", "pixels": 310}],
+         "plan": [{"action": "Navigate", "object": "Mug"}, {"action": "Pickup", "object": "Mug"},
+                  {"action": "Navigate", "object": "SinkBasin"},
+                  {"action": "Put", "object": "SinkBasin"}]}]})
+
     target: str = Field(..., min_length=1, max_length=MAX_TARGET_CHARS)
     candidates: list[Candidate] = Field(..., max_length=MAX_CANDIDATES)
     plan: list[PlanStep] | None = Field(
@@ -111,6 +119,11 @@ class ReplanResponse(Contract):
 
 
 class ReplanBatchRequest(Contract):
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"items": [{"target": "couch", "candidates": [{"object_type": "Sofa"}, {"object_type": "Bed"}]},
+                   {"target": "Knife", "candidates": [{"object_type": "ButterKnife"}, {"object_type": "Spatula"}],
+                    "needs": {"affordances": ["cuts"]}}]}]})
+
     items: list[ReplanRequest] = Field(..., min_length=1, max_length=MAX_BATCH)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from robogpt_shared.contracts.base import Contract
 from robogpt_shared.contracts.episode import EpisodeNotFound  # noqa: F401 - one class for the one code
@@ -191,6 +191,10 @@ class ProceduralSpec(Contract):
 class ResetRequest(Contract):
     """Exactly one source: a shipped ALFRED trajectory id, an uploaded traj_data.json, or a spec."""
 
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"trajectory_id": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518",
+         "seed": 0, "render": True, "frame_size": 300, "max_steps": 1000, "max_failures": 10}]})
+
     trajectory_id: str | None = Field(None, max_length=300)
     traj_data: dict[str, Any] | None = None
     procedural: ProceduralSpec | None = None
@@ -213,6 +217,9 @@ class ResetResponse(Contract):
 
 
 class StepRequest(Contract):
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"action": {"action": "PickupObject", "object_id": "Towel|-00.11|+01.51|+01.94"}}]})
+
     action: Action
 
 

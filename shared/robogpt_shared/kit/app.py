@@ -1,5 +1,9 @@
 """The app factory every service uses: one error envelope, request ids, health, metrics, body limit.
 
+Its OpenAPI document (robogpt_shared.kit.openapi) puts the envelope on every 4xx / 5xx response and
+names each operation `<service>_<function>`; /metrics serves the process, platform and GC
+collectors beside the HTTP metrics and the service's own.
+
 A service's `create_app(settings)` builds its service object, its routers (`build_router(service)`)
 and its readiness checks, then calls `create_service_app(...)`.
 """
@@ -17,7 +21,16 @@ from typing import Any
 from fastapi import APIRouter, FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
-from prometheus_client import CONTENT_TYPE_LATEST, CollectorRegistry, Counter, Histogram, generate_latest
+from prometheus_client import (
+    CONTENT_TYPE_LATEST,
+    CollectorRegistry,
+    Counter,
+    GCCollector,
+    Histogram,
+    PlatformCollector,
+    ProcessCollector,
+    generate_latest,
+)
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -37,6 +50,7 @@ from robogpt_shared.kit.errors import (
 )
 from robogpt_shared.kit.health import ReadinessCheck, StartupTask, run_checks
 from robogpt_shared.kit.logging import configure_logging, request_id_var
+from robogpt_shared.kit.openapi import Readiness, document_errors, operation_ids
 from robogpt_shared.kit.settings import INTERNAL_TOKEN_HEADER, ServiceSettings
 
 REQUEST_ID_HEADER = "X-Request-ID"
@@ -182,8 +196,12 @@ def create_service_app(
                 await shutdown()
             log.info("stopped")
 
-    app = FastAPI(title=f"RoboGPT {name}", version=version, description=description, lifespan=lifespan)
+    app = FastAPI(title=f"RoboGPT {name}", version=version, description=description, lifespan=lifespan,
+                  generate_unique_id_function=operation_ids(name))
     registry = CollectorRegistry()
+    ProcessCollector(registry=registry)  # process_cpu_seconds_total, process_resident_memory_bytes, ...
+    PlatformCollector(registry=registry)  # python_info
+    GCCollector(registry=registry)  # python_gc_objects_collected_total, python_gc_collections_total, ...
     requests_total = Counter(
         "http_requests_total", "HTTP requests", ["method", "route", "status"], registry=registry
     )
@@ -194,7 +212,10 @@ def create_service_app(
     app.state.metrics_registry = registry  # services add their own collectors here
 
     app.add_middleware(_BodyLimit, limit=settings.max_body_bytes)  # inside the request context below
-    refuse = _guard(settings.internal_token if internal else None, api_token)
+    internal_token = settings.internal_token if internal else None
+    refuse = _guard(internal_token, api_token)
+    _document(app, guarded=lambda path: bool((internal_token and path not in OPEN_PATHS)
+                                             or (api_token and path not in PUBLIC_OPEN_PATHS)))
 
     @app.middleware("http")
     async def request_context(request: Request, call_next: Callable[[Request], Awaitable[Response]]) -> Response:
@@ -266,7 +287,9 @@ def create_service_app(
     async def livez() -> dict[str, str]:
         return {"status": "alive", "service": name, "version": version}
 
-    @app.get("/readyz", tags=["health"], responses={503: {"description": "not ready"}})
+    @app.get("/readyz", tags=["health"],
+             responses={200: {"model": Readiness, "description": "every check is ok"},
+                        503: {"model": Readiness, "description": "not ready: each check's reason"}})
     async def readyz() -> JSONResponse:
         ok, report = await run_checks(checks)
         body: dict[str, Any] = {"status": "ready" if ok else "not_ready", "service": name, "checks": report}
@@ -279,6 +302,18 @@ def create_service_app(
     for router in routers:
         app.include_router(router)
     return app
+
+
+def _document(app: FastAPI, *, guarded: Callable[[str], bool]) -> None:
+    """The app's OpenAPI document, built once on first use, with the kit's error responses in it."""
+    build = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            document_errors(build(), guarded=guarded)  # build() caches the document in app.openapi_schema
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
 
 
 def _jsonable_errors(errors: Sequence[Any]) -> list[dict[str, Any]]:

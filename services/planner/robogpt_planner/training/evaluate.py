@@ -12,7 +12,7 @@ import random
 import statistics
 import time
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -94,7 +94,9 @@ async def evaluate(
     backend: str | None = None,
     with_steps: bool = False,
     perturbation: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Evaluation:
+    """`progress(done, total)` is called after each record (a CLI's progress bar)."""
     chosen = service.backend(backend)
     result = Evaluation(backend=chosen.name, model=chosen.model)
     for i, record in enumerate(records):
@@ -110,6 +112,8 @@ async def evaluate(
         result.latencies_ms.append((time.perf_counter() - start) * 1000)
         result.report.add(group, pred, ref)
         result.confusion[(group, plan_task_type(pred) if pred else "error")] += 1
+        if progress is not None:
+            progress(i + 1, len(records))
     return result
 
 

@@ -1,4 +1,9 @@
-"""The dataset card (data/planning/README.md), written from a build report."""
+"""The dataset card (data/planning/README.md), written from a build report.
+
+The card opens with Hugging Face dataset-card metadata (YAML front matter). It is written here on
+every build, so a rebuild keeps it; what depends on the build (the size category, where the
+examples come from) is read from the report.
+"""
 
 from __future__ import annotations
 
@@ -14,10 +19,50 @@ DESCRIPTIONS = {
 }
 
 
+# Hugging Face's size_categories, by upper bound
+SIZE_CATEGORIES = ((1_000, "n<1K"), (10_000, "1K<n<10K"), (100_000, "10K<n<100K"), (1_000_000, "100K<n<1M"),
+                   (10_000_000, "1M<n<10M"))
+
+
+def size_category(n: int) -> str:
+    return next((name for bound, name in SIZE_CATEGORIES if n < bound), "10M<n<100M")
+
+
+def front_matter(report: dict) -> list[str]:
+    """The YAML front matter: licence, language, task, size, sources. ALFRED's annotations are
+    crowd-sourced text; the templated, noisy and self-instruct ones are machine-written; every plan is
+    expanded from its program by code."""
+    sources = report["sources"]
+    derived = sorted({"extended|alfred" for s in sources if s.startswith("alfred")}
+                     | {"original" for s in sources if not s.startswith("alfred")})
+    writers = sorted({"crowdsourced" for s in sources if s == "alfred"}
+                     | {"machine-generated" for s in sources if s != "alfred"})
+
+    def items(key: str, values: list[str]) -> list[str]:
+        return [f"{key}:", *(f"- {v}" for v in values)]
+
+    return [
+        "---",
+        "pretty_name: RoboGPT planning dataset (RoboPlanner)",
+        "license: mit",
+        *items("language", ["en"]),
+        "multilinguality: monolingual",
+        *items("task_categories", ["text2text-generation", "robotics"]),
+        *items("size_categories", [size_category(report["total"])]),
+        *items("source_datasets", derived),
+        *items("annotations_creators", ["machine-generated"]),
+        *items("language_creators", writers),
+        *items("tags", ["alfred", "embodied-ai", "task-planning", "instruction-following"]),
+        "---",
+        "",
+    ]
+
+
 def render(report: dict, command: str) -> str:
     counts, cand, rej = report["counts"], report["candidates"], report["rejected"]
     alfred_types = sorted(k for k in counts if k not in DESCRIPTIONS)
     lines = [
+        *front_matter(report),
         "# Planning dataset (RoboPlanner)",
         "",
         f"Built by `{command}` (seed {report['seed']}); the JSONL is not committed (it is rebuilt in about",
