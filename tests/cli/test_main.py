@@ -32,7 +32,7 @@ def test_status_without_a_stack_exits_1(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     "argv",
     [["eval", "episodes"], ["eval", "export"], ["plan", "eval"], ["replan", "eval"], ["sim", "replay"], ["perception", "eval"],
-     ["data", "build"], ["train", "planner"], ["train", "perception"]],
+     ["data", "build"], ["train", "planner"], ["train", "perception"], ["episode", "video"]],
 )
 def test_issue_commands_exist(argv):
     result = CliRunner().invoke(app, [*argv, "--help"])
