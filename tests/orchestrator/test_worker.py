@@ -183,13 +183,13 @@ async def test_a_busy_workers_reclaimer_rescues_a_dead_workers_episode_at_once(e
             assert time.monotonic() - t0 < 3, "the orphan waited for the busy worker's own episode"
             await asyncio.sleep(0.05)
         assert (await store.get(long_one.episode_id)).status is EpisodeStatus.RUNNING  # still on its own
-        while (await store.get(long_one.episode_id)).status is not EpisodeStatus.SUCCEEDED:
-            assert time.monotonic() - t0 < 20
-            await asyncio.sleep(0.1)
+        for episode in (long_one, orphan):  # both run to the end (the orphan started up to 3 s later)
+            while (await store.get(episode.episode_id)).status is not EpisodeStatus.SUCCEEDED:
+                assert time.monotonic() - t0 < 30
+                await asyncio.sleep(0.1)
     finally:
         stop.set()
         await asyncio.wait_for(task, 20)
-    assert (await store.get(orphan.episode_id)).status is EpisodeStatus.SUCCEEDED
     assert await pending(store) == 0
 
 
