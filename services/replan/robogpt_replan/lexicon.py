@@ -12,11 +12,14 @@ names and kind; a free-text target is compared, as written, with each candidate'
 is_a. See docs/replan.md for why.
 
 WordNet 3.0 (`data/wordnet.yaml`, built by robogpt_replan.wordnet_build) adds the names people use:
-each type's synset lemmas join its aliases ("lav", "john", "spigot"), and so do its direct hyponyms
-named with its own head word ("frying pan", "ballpoint pen", "sofa bed"; a bare hyponym such as
-"toast" for bread names another thing too often); its hypernyms join is_a ("cookware", "icebox"). A WordNet lemma that names
-another type (its split name or a types.yaml alias), or holds one ("coffee table book"), stays
-out, and so does one WordNet gives to two types ("chest": a box and a dresser).
+each type's synset lemmas join its aliases ("lav", "john", "spigot", "watering pot"), and so do its
+direct hyponyms named as a kind of it, each synset whole: one of its names ends in the type's own
+head word ("frying pan", "sofa bed"; "ballpoint pen" brings "biro"). A hyponym none of whose names
+does ("toast" for bread; "coffeepot" for pot, which pulls a pot towards the kettle) names another
+thing too often.
+Its hypernyms join is_a ("cookware", "icebox"). A WordNet lemma that names another type (its split
+name or a types.yaml alias) stays out, and so does a hyponym that holds one ("coffee table book"),
+or one WordNet gives to two types ("chest": a box and a dresser).
 """
 
 from __future__ import annotations
@@ -93,9 +96,15 @@ def load_lexicon() -> dict[str, TypeEntry]:
     def heads(name: str) -> set[str]:
         return {n.split()[-1] for n in hand[name].names}
 
-    extra = {name: [normalize_text(x) for x in (w or {}).get("synonyms", [])]
-             + [h for h in map(normalize_text, (w or {}).get("hyponyms", [])) if h.split()[-1] in heads(name)]
+    def headed(word: str, name: str) -> bool:
+        """Named as a kind of the type: its last word is the type's head ("ballpoint pen")."""
+        return word.split()[-1] in heads(name)
+
+    synonyms = {name: [normalize_text(x) for x in (w or {}).get("synonyms", [])] for name, w in wordnet.items()}
+    kinds = {name: [normalize_text(x) for kind in (w or {}).get("hyponyms", [])
+                    if any(headed(normalize_text(x), name) for x in kind) for x in kind]
              for name, w in wordnet.items()}
+    extra = {name: synonyms[name] + kinds[name] for name in wordnet}
     claims: dict[str, set[str]] = {}
     for name, words in extra.items():
         for x in words:
@@ -106,8 +115,8 @@ def load_lexicon() -> dict[str, TypeEntry]:
     out = {}
     for name, e in hand.items():
         w = wordnet.get(name) or {}
-        mine = [x for x in kept.get(name, []) if not any(other != name and f" {n} " in f" {x} "
-                                                         for n, other in named.items())]
+        mine = [x for x in kept.get(name, []) if x in synonyms.get(name, ()) or not any(
+            other != name and f" {n} " in f" {x} " for n, other in named.items())]
         aliases = tuple(dict.fromkeys((*e.aliases, *mine)))
         is_a = tuple(dict.fromkeys((*e.is_a, *(normalize_text(x) for x in (*w.get("hypernyms", []),
                                                                             *w.get("broader", []))))))

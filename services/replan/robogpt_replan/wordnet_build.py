@@ -8,9 +8,10 @@ Reads a WordNet 3.0 database folder (Debian's `wordnet-base` package installs on
 - the sense: the first noun sense of the type's split name ("coffee table"), else of its aliases in
   types.yaml in order, that WordNet files under artifacts, food or plants (lexicographer files
   06, 13, 20): so "Pan" is the cooking pan, not a Greek god, and "Pot" the vessel, not marijuana;
-  the eight types whose name finds another sense name their synset in SENSE below, with the reason;
+  the nine types whose name finds another sense name their synset in SENSE below, with the reason;
 - `synonyms`: the lemmas of that synset (refrigerator: icebox; toilet: loo, john, lavatory, ...);
-- `hyponyms`: the lemmas of its direct hyponyms (pot: stockpot, saucepan, ...);
+- `hyponyms`: its direct hyponyms, each synset's lemmas together (pen: [ballpoint, ballpoint pen,
+  ballpen, biro], ...), so the lexicon can take a kind whole when one of its names is the type's;
 - `hypernyms`: the lemmas of its direct hypernyms (pot: cooking utensil, cookware); `broader`: those
   of theirs (pot: kitchen utensil, container).
 
@@ -38,6 +39,7 @@ SENSE = {
     "TissueBox": 14864259,  # facial tissue (a substance in WordNet, so the rule skips it)
     "Book": 2870092,  # the physical volume; the first sense is the written work
     "Newspaper": 3822171,  # the physical paper; the first is the publication
+    "HousePlant": 13083023,  # houseplant (one word in WordNet), so the rule fell to "plant": a factory
 }
 DEFAULT_DICT = Path("/usr/share/wordnet")
 OUT = Path(__file__).parent / "data" / "wordnet.yaml"
@@ -105,8 +107,9 @@ def build(folder: Path) -> dict[str, dict]:
         synset = wn.synset(SENSE[name]) if name in SENSE else wn.household_sense([split_name(name), *entry.aliases])
         if synset is None:
             continue
+        kinds = [wn.synset(o).lemmas for sym, o in synset.pointers if sym == "~"]
         out[name] = {"sense": f"{synset.offset:08d} {synset.lemmas[0]}", "synonyms": synset.lemmas,
-                     "hyponyms": wn.related(synset, "~"), "hypernyms": wn.related(synset, "@"),
+                     "hyponyms": kinds, "hypernyms": wn.related(synset, "@"),
                      "broader": [x for x in wn.related(synset, "@", depth=2) if x not in wn.related(synset, "@")]}
     return out
 

@@ -24,11 +24,11 @@ Apple:
   - pome
   - false fruit
   hyponyms:
-  - crab apple
-  - crabapple
-  - eating apple
-  - dessert apple
-  - cooking apple
+  - - crab apple
+    - crabapple
+  - - eating apple
+    - dessert apple
+  - - cooking apple
   sense: 07739125 apple
   synonyms:
   - apple
@@ -38,15 +38,15 @@ ArmChair:
   hypernyms:
   - chair
   hyponyms:
-  - captain's chair
-  - easy chair
-  - lounge chair
-  - overstuffed chair
-  - fauteuil
-  - morris chair
-  - recliner
-  - reclining chair
-  - lounger
+  - - captain's chair
+  - - easy chair
+    - lounge chair
+    - overstuffed chair
+  - - fauteuil
+  - - morris chair
+  - - recliner
+    - reclining chair
+    - lounger
   sense: 02738535 armchair
   synonyms:
   - armchair
@@ -79,10 +79,10 @@ Bathtub:
   hypernyms:
   - vessel
   hyponyms:
-  - footbath
-  - hot tub
-  - sitz bath
-  - hip bath
+  - - footbath
+  - - hot tub
+  - - sitz bath
+    - hip bath
   sense: 02808440 bathtub
   synonyms:
   - bathtub
@@ -97,32 +97,34 @@ Bed:
   hypernyms:
   - bedroom furniture
   hyponyms:
-  - berth
-  - bunk
-  - built in bed
-  - built-in bed
-  - bunk bed
-  - cot
-  - camp bed
-  - couch
-  - deathbed
-  - double bed
-  - four-poster
-  - hammock
-  - sack
-  - marriage bed
-  - murphy bed
-  - plank-bed
-  - platform bed
-  - sickbed
-  - single bed
-  - sleigh bed
-  - trundle bed
-  - trundle
-  - truckle bed
-  - truckle
-  - twin bed
-  - water bed
+  - - berth
+    - bunk
+    - built in bed
+  - - built-in bed
+  - - bunk
+  - - bunk bed
+    - bunk
+  - - cot
+    - camp bed
+  - - couch
+  - - deathbed
+  - - double bed
+  - - four-poster
+  - - hammock
+    - sack
+  - - marriage bed
+  - - murphy bed
+  - - plank-bed
+  - - platform bed
+  - - sickbed
+  - - single bed
+  - - sleigh bed
+  - - trundle bed
+    - trundle
+    - truckle bed
+    - truckle
+  - - twin bed
+  - - water bed
   sense: 02818832 bed
   synonyms:
   - bed
@@ -147,26 +149,26 @@ Book:
   - product
   - production
   hyponyms:
-  - album
-  - coffee-table book
-  - folio
-  - hardback
-  - hardcover
-  - journal
-  - novel
-  - order book
-  - paperback book
-  - paper-back book
-  - paperback
-  - softback book
-  - softback
-  - soft-cover book
-  - soft-cover
-  - picture book
-  - sketchbook
-  - sketch block
-  - sketch pad
-  - notebook
+  - - album
+  - - coffee-table book
+  - - folio
+  - - hardback
+    - hardcover
+  - - journal
+  - - novel
+  - - order book
+  - - paperback book
+    - paper-back book
+    - paperback
+    - softback book
+    - softback
+    - soft-cover book
+    - soft-cover
+  - - picture book
+  - - sketchbook
+    - sketch block
+    - sketch pad
+  - - notebook
   sense: 02870092 book
   synonyms:
   - book
@@ -178,23 +180,23 @@ Boots:
   - footwear
   - footgear
   hyponyms:
-  - buskin
-  - combat boot
-  - desert boot
-  - half boot
-  - top boot
-  - cowboy boot
-  - hessian boot
-  - hessian
-  - jackboot
-  - wellington
-  - wellington boot
-  - hip boot
-  - thigh boot
-  - riding boot
-  - rubber boot
-  - gum boot
-  - ski boot
+  - - buskin
+    - combat boot
+    - desert boot
+    - half boot
+    - top boot
+  - - cowboy boot
+  - - hessian boot
+    - hessian
+    - jackboot
+    - wellington
+    - wellington boot
+  - - hip boot
+    - thigh boot
+  - - riding boot
+  - - rubber boot
+    - gum boot
+  - - ski boot
   sense: 02872752 boot
   synonyms:
   - boot
@@ -204,12 +206,12 @@ Bowl:
   hypernyms:
   - vessel
   hyponyms:
-  - fishbowl
-  - fish bowl
-  - goldfish bowl
-  - jorum
-  - mazer
-  - toilet bowl
+  - - fishbowl
+    - fish bowl
+    - goldfish bowl
+  - - jorum
+  - - mazer
+  - - toilet bowl
   sense: 02881193 bowl
   synonyms:
   - bowl
@@ -220,38 +222,39 @@ Box:
   hypernyms:
   - container
   hyponyms:
-  - ballot box
-  - bandbox
-  - carton
-  - casket
-  - jewel casket
-  - cereal box
-  - chest
-  - cigar box
-  - coffin
-  - crate
-  - flat
-  - hod
-  - mailbox
-  - letter box
-  - matchbox
-  - paintbox
-  - pencil box
-  - pencil case
-  - playbox
-  - play-box
-  - poor box
-  - alms box
-  - mite box
-  - pyxis
-  - shadow box
-  - shoebox
-  - snuffbox
-  - strongbox
-  - deedbox
-  - tinderbox
-  - tuck box
-  - window box
+  - - ballot box
+  - - bandbox
+  - - carton
+  - - casket
+    - jewel casket
+  - - cereal box
+  - - chest
+  - - cigar box
+  - - coffin
+    - casket
+  - - crate
+  - - flat
+  - - hod
+  - - mailbox
+    - letter box
+  - - matchbox
+  - - paintbox
+  - - pencil box
+    - pencil case
+  - - playbox
+    - play-box
+  - - poor box
+    - alms box
+    - mite box
+  - - pyxis
+  - - shadow box
+  - - shoebox
+  - - snuffbox
+  - - strongbox
+    - deedbox
+  - - tinderbox
+  - - tuck box
+  - - window box
   sense: 02883344 box
   synonyms:
   - box
@@ -265,50 +268,51 @@ Bread:
   - baked goods
   - starches
   hyponyms:
-  - anadama bread
-  - bap
-  - barmbrack
-  - breadstick
-  - bread-stick
-  - brown bread
-  - boston brown bread
-  - bun
-  - roll
-  - caraway seed bread
-  - challah
-  - hallah
-  - cinnamon bread
-  - cracked-wheat bread
-  - cracker
-  - crouton
-  - dark bread
-  - whole wheat bread
-  - whole meal bread
-  - english muffin
-  - flatbread
-  - garlic bread
-  - gluten bread
-  - host
-  - loaf of bread
-  - loaf
-  - matzo
-  - matzoh
-  - matzah
-  - unleavened bread
-  - nan
-  - naan
-  - onion bread
-  - raisin bread
-  - quick bread
-  - rye bread
-  - salt-rising bread
-  - simnel
-  - sour bread
-  - sourdough bread
-  - toast
-  - wafer
-  - white bread
-  - light bread
+  - - anadama bread
+  - - bap
+  - - barmbrack
+  - - breadstick
+    - bread-stick
+  - - brown bread
+    - boston brown bread
+  - - bun
+    - roll
+  - - caraway seed bread
+  - - challah
+    - hallah
+  - - cinnamon bread
+  - - cracked-wheat bread
+  - - cracker
+  - - crouton
+  - - dark bread
+    - whole wheat bread
+    - whole meal bread
+    - brown bread
+  - - english muffin
+  - - flatbread
+  - - garlic bread
+  - - gluten bread
+  - - host
+  - - loaf of bread
+    - loaf
+  - - matzo
+    - matzoh
+    - matzah
+    - unleavened bread
+  - - nan
+    - naan
+  - - onion bread
+  - - raisin bread
+  - - quick bread
+  - - rye bread
+  - - salt-rising bread
+  - - simnel
+  - - sour bread
+    - sourdough bread
+  - - toast
+  - - wafer
+  - - white bread
+    - light bread
   sense: 07679356 bread
   synonyms:
   - bread
@@ -334,14 +338,14 @@ CD:
   - optical disc
   - recording
   hyponyms:
-  - audio cd
-  - audio compact disc
-  - cd-r
-  - compact disc recordable
-  - cd-wo
-  - compact disc write-once
-  - cd-rom
-  - compact disc read-only memory
+  - - audio cd
+    - audio compact disc
+  - - cd-r
+    - compact disc recordable
+    - cd-wo
+    - compact disc write-once
+  - - cd-rom
+    - compact disc read-only memory
   sense: 03079230 compact disk
   synonyms:
   - compact disk
@@ -355,11 +359,11 @@ Cabinet:
   - piece of furniture
   - article of furniture
   hyponyms:
-  - china cabinet
-  - china closet
-  - dresser
-  - medicine chest
-  - medicine cabinet
+  - - china cabinet
+    - china closet
+  - - dresser
+  - - medicine chest
+    - medicine cabinet
   sense: 02933112 cabinet
   synonyms:
   - cabinet
@@ -369,12 +373,12 @@ Candle:
   hypernyms:
   - lamp
   hyponyms:
-  - chandlery
-  - dip
-  - rushlight
-  - rush candle
-  - vigil light
-  - vigil candle
+  - - chandlery
+  - - dip
+  - - rushlight
+    - rush candle
+  - - vigil light
+    - vigil candle
   sense: 02948072 candle
   synonyms:
   - candle
@@ -387,21 +391,21 @@ Cart:
   - wagon
   - waggon
   hyponyms:
-  - dogcart
-  - dumpcart
-  - horse cart
-  - horse-cart
-  - jaunting car
-  - jaunty car
-  - jinrikisha
-  - ricksha
-  - rickshaw
-  - oxcart
-  - pony cart
-  - ponycart
-  - donkey cart
-  - tub-cart
-  - water cart
+  - - dogcart
+  - - dumpcart
+  - - horse cart
+    - horse-cart
+  - - jaunting car
+    - jaunty car
+  - - jinrikisha
+    - ricksha
+    - rickshaw
+  - - oxcart
+  - - pony cart
+    - ponycart
+    - donkey cart
+    - tub-cart
+  - - water cart
   sense: 02970849 cart
   synonyms:
   - cart
@@ -411,20 +415,20 @@ CellPhone:
   hypernyms:
   - electronic equipment
   hyponyms:
-  - desk phone
-  - dial telephone
-  - dial phone
-  - extension
-  - telephone extension
-  - extension phone
-  - handset
-  - french telephone
-  - pay-phone
-  - pay-station
-  - radiotelephone
-  - radiophone
-  - wireless telephone
-  - speakerphone
+  - - desk phone
+  - - dial telephone
+    - dial phone
+  - - extension
+    - telephone extension
+    - extension phone
+  - - handset
+    - french telephone
+  - - pay-phone
+    - pay-station
+  - - radiotelephone
+    - radiophone
+    - wireless telephone
+  - - speakerphone
   sense: 04401088 telephone
   synonyms:
   - telephone
@@ -438,28 +442,28 @@ Chair:
   hypernyms:
   - seat
   hyponyms:
-  - armchair
-  - barber chair
-  - chair of state
-  - chaise longue
-  - chaise
-  - daybed
-  - eames chair
-  - fighting chair
-  - folding chair
-  - highchair
-  - feeding chair
-  - ladder-back
-  - ladder-back chair
-  - lawn chair
-  - garden chair
-  - rocking chair
-  - rocker
-  - straight chair
-  - side chair
-  - swivel chair
-  - tablet-armed chair
-  - wheelchair
+  - - armchair
+  - - barber chair
+  - - chair of state
+  - - chaise longue
+    - chaise
+    - daybed
+  - - eames chair
+  - - fighting chair
+  - - folding chair
+  - - highchair
+    - feeding chair
+  - - ladder-back
+    - ladder-back chair
+  - - lawn chair
+    - garden chair
+  - - rocking chair
+    - rocker
+  - - straight chair
+    - side chair
+  - - swivel chair
+  - - tablet-armed chair
+  - - wheelchair
   sense: 03001627 chair
   synonyms:
   - chair
@@ -482,8 +486,8 @@ CoffeeMachine:
   hypernyms:
   - kitchen appliance
   hyponyms:
-  - espresso maker
-  - silex
+  - - espresso maker
+  - - silex
   sense: 03063338 coffee maker
   synonyms:
   - coffee maker
@@ -515,13 +519,13 @@ CreditCard:
   hypernyms:
   - paper
   hyponyms:
-  - playing card
-  - punched card
-  - punch card
-  - hollerith card
-  - tarot card
-  - tarot
-  - trading card
+  - - playing card
+  - - punched card
+    - punch card
+    - hollerith card
+  - - tarot card
+    - tarot
+  - - trading card
   sense: 02962545 card
   synonyms:
   - card
@@ -535,19 +539,19 @@ Cup:
   - dishware
   - container
   hyponyms:
-  - beaker
-  - chalice
-  - goblet
-  - coffee cup
-  - dixie cup
-  - paper cup
-  - grace cup
-  - kylix
-  - cylix
-  - mustache cup
-  - moustache cup
-  - scyphus
-  - teacup
+  - - beaker
+  - - chalice
+    - goblet
+  - - coffee cup
+  - - dixie cup
+    - paper cup
+  - - grace cup
+  - - kylix
+    - cylix
+  - - mustache cup
+    - moustache cup
+  - - scyphus
+  - - teacup
   sense: 03147509 cup
   synonyms:
   - cup
@@ -559,12 +563,12 @@ Desk:
   hypernyms:
   - table
   hyponyms:
-  - davenport
-  - secretary
-  - writing table
-  - escritoire
-  - secretaire
-  - writing desk
+  - - davenport
+  - - secretary
+    - writing table
+    - escritoire
+    - secretaire
+  - - writing desk
   sense: 03179701 desk
   synonyms:
   - desk
@@ -587,11 +591,11 @@ DiningTable:
   hypernyms:
   - table
   hyponyms:
-  - dining-room table
-  - dinner table
-  - high table
-  - refectory table
-  - triclinium
+  - - dining-room table
+  - - dinner table
+  - - high table
+  - - refectory table
+  - - triclinium
   sense: 03201208 dining table
   synonyms:
   - dining table
@@ -627,11 +631,11 @@ Dresser:
   - piece of furniture
   - article of furniture
   hyponyms:
-  - chiffonier
-  - commode
-  - highboy
-  - tallboy
-  - lowboy
+  - - chiffonier
+    - commode
+  - - highboy
+    - tallboy
+  - - lowboy
   sense: 03015254 chest of drawers
   synonyms:
   - chest of drawers
@@ -657,14 +661,14 @@ Faucet:
   hypernyms:
   - regulator
   hyponyms:
-  - mixing faucet
-  - stopcock
-  - cock
-  - turncock
-  - water faucet
-  - water tap
-  - tap
-  - hydrant
+  - - mixing faucet
+  - - stopcock
+    - cock
+    - turncock
+  - - water faucet
+    - water tap
+    - tap
+    - hydrant
   sense: 03325088 faucet
   synonyms:
   - faucet
@@ -699,10 +703,10 @@ Fork:
   - cutlery
   - eating utensil
   hyponyms:
-  - carving fork
-  - salad fork
-  - tablefork
-  - toasting fork
+  - - carving fork
+  - - salad fork
+  - - tablefork
+  - - toasting fork
   sense: 03383948 fork
   synonyms:
   - fork
@@ -713,11 +717,11 @@ Fridge:
   - refrigerator
   - icebox
   hyponyms:
-  - deep-freeze
-  - deepfreeze
-  - deep freezer
-  - freezer
-  - ice machine
+  - - deep-freeze
+    - deepfreeze
+    - deep freezer
+    - freezer
+  - - ice machine
   sense: 03273913 electric refrigerator
   synonyms:
   - electric refrigerator
@@ -746,34 +750,34 @@ Glassbottle:
   hypernyms:
   - vessel
   hyponyms:
-  - beer bottle
-  - carafe
-  - decanter
-  - carboy
-  - catsup bottle
-  - ketchup bottle
-  - cruet
-  - crewet
-  - demijohn
-  - flask
-  - gourd
-  - calabash
-  - ink bottle
-  - inkpot
-  - jug
-  - phial
-  - vial
-  - ampule
-  - ampul
-  - ampoule
-  - pill bottle
-  - pop bottle
-  - soda bottle
-  - smelling bottle
-  - specimen bottle
-  - water bottle
-  - whiskey bottle
-  - wine bottle
+  - - beer bottle
+  - - carafe
+    - decanter
+  - - carboy
+  - - catsup bottle
+    - ketchup bottle
+  - - cruet
+    - crewet
+  - - demijohn
+  - - flask
+  - - gourd
+    - calabash
+  - - ink bottle
+    - inkpot
+  - - jug
+  - - phial
+    - vial
+    - ampule
+    - ampul
+    - ampoule
+  - - pill bottle
+  - - pop bottle
+    - soda bottle
+  - - smelling bottle
+  - - specimen bottle
+  - - water bottle
+  - - whiskey bottle
+  - - wine bottle
   sense: 02876657 bottle
   synonyms:
   - bottle
@@ -800,35 +804,37 @@ HandTowelHolder:
   - towel ring
 HousePlant:
   broader:
-  - structure
-  - construction
+  - organism
+  - being
   hypernyms:
-  - building complex
-  - complex
-  hyponyms:
-  - bottling plant
-  - brewery
-  - distillery
-  - still
-  - factory
-  - mill
-  - manufacturing plant
-  - manufactory
-  - mint
-  - packinghouse
-  - packing plant
-  - recycling plant
-  - refinery
-  - saltworks
-  - sewage disposal plant
-  - disposal plant
-  - smelter
-  - smeltery
-  sense: 03956922 plant
-  synonyms:
   - plant
-  - works
-  - industrial plant
+  - flora
+  - plant life
+  hyponyms:
+  - - chinese evergreen
+    - japanese leaf
+    - aglaonema modestum
+  - - anthurium
+    - tailflower
+    - tail-flower
+  - - bloodberry
+    - blood berry
+    - rougeberry
+    - rouge plant
+    - rivina humilis
+  - - velvet plant
+    - purple velvet plant
+    - royal velvet plant
+    - gynura aurantiaca
+  - - persian violet
+    - exacum affine
+  - - episcia
+  - - gloxinia
+  - - kohleria
+  - - plectranthus
+  sense: 13083023 houseplant
+  synonyms:
+  - houseplant
 Kettle:
   broader:
   - cooking utensil
@@ -837,7 +843,7 @@ Kettle:
   hypernyms:
   - pot
   hyponyms:
-  - teakettle
+  - - teakettle
   sense: 03612814 kettle
   synonyms:
   - kettle
@@ -860,35 +866,35 @@ Knife:
   hypernyms:
   - edge tool
   hyponyms:
-  - barong
-  - bolo
-  - bolo knife
-  - bowie knife
-  - bread knife
-  - butcher knife
-  - carving knife
-  - case knife
-  - sheath knife
-  - cleaver
-  - meat cleaver
-  - chopper
-  - drawknife
-  - drawshave
-  - hunting knife
-  - letter opener
-  - paper knife
-  - paperknife
-  - linoleum knife
-  - linoleum cutter
-  - parang
-  - parer
-  - paring knife
-  - pocketknife
-  - pocket knife
-  - pruning knife
-  - slicer
-  - surgical knife
-  - table knife
+  - - barong
+  - - bolo
+    - bolo knife
+  - - bowie knife
+  - - bread knife
+  - - butcher knife
+  - - carving knife
+  - - case knife
+    - sheath knife
+  - - cleaver
+    - meat cleaver
+    - chopper
+  - - drawknife
+    - drawshave
+  - - hunting knife
+  - - letter opener
+    - paper knife
+    - paperknife
+  - - linoleum knife
+    - linoleum cutter
+  - - parang
+  - - parer
+    - paring knife
+  - - pocketknife
+    - pocket knife
+  - - pruning knife
+  - - slicer
+  - - surgical knife
+  - - table knife
   sense: 03623556 knife
   synonyms:
   - knife
@@ -898,9 +904,9 @@ Ladle:
   hypernyms:
   - vessel
   hyponyms:
-  - dipper
-  - scoop
-  - soup ladle
+  - - dipper
+  - - scoop
+  - - soup ladle
   sense: 03633091 ladle
   synonyms:
   - ladle
@@ -910,45 +916,45 @@ Lamp:
   hypernyms:
   - source of illumination
   hyponyms:
-  - aladdin's lamp
-  - candle
-  - taper
-  - wax light
-  - discharge lamp
-  - electric lamp
-  - flash
-  - photoflash
-  - flash lamp
-  - flashgun
-  - flashbulb
-  - flash bulb
-  - fluorescent lamp
-  - gas lamp
-  - hurricane lamp
-  - hurricane lantern
-  - tornado lantern
-  - storm lantern
-  - storm lamp
-  - lantern
-  - limelight
-  - calcium light
-  - neon lamp
-  - neon induction lamp
-  - neon tube
-  - oil lamp
-  - kerosene lamp
-  - kerosine lamp
-  - sodium-vapor lamp
-  - sodium-vapour lamp
-  - spirit lamp
-  - spotlight
-  - spot
-  - streetlight
-  - street lamp
-  - taillight
-  - tail lamp
-  - rear light
-  - rear lamp
+  - - aladdin's lamp
+  - - candle
+    - taper
+    - wax light
+  - - discharge lamp
+  - - electric lamp
+  - - flash
+    - photoflash
+    - flash lamp
+    - flashgun
+    - flashbulb
+    - flash bulb
+  - - fluorescent lamp
+  - - gas lamp
+  - - hurricane lamp
+    - hurricane lantern
+    - tornado lantern
+    - storm lantern
+    - storm lamp
+  - - lantern
+  - - limelight
+    - calcium light
+  - - neon lamp
+    - neon induction lamp
+    - neon tube
+  - - oil lamp
+    - kerosene lamp
+    - kerosine lamp
+  - - sodium-vapor lamp
+    - sodium-vapour lamp
+  - - spirit lamp
+  - - spotlight
+    - spot
+  - - streetlight
+    - street lamp
+  - - taillight
+    - tail lamp
+    - rear light
+    - rear lamp
   sense: 03636248 lamp
   synonyms:
   - lamp
@@ -971,15 +977,15 @@ LaundryHamper:
   - restraint
   - constraint
   hyponyms:
-  - ball and chain
-  - fetter
-  - hobble
-  - handcuff
-  - cuff
-  - handlock
-  - manacle
-  - irons
-  - chains
+  - - ball and chain
+  - - fetter
+    - hobble
+  - - handcuff
+    - cuff
+    - handlock
+    - manacle
+  - - irons
+    - chains
   sense: 04181228 shackle
   synonyms:
   - shackle
@@ -994,19 +1000,19 @@ Lettuce:
   - herb
   - herbaceous plant
   hyponyms:
-  - garden lettuce
-  - common lettuce
-  - lactuca sativa
-  - cos lettuce
-  - romaine lettuce
-  - lactuca sativa longifolia
-  - head lettuce
-  - lactuca sativa capitata
-  - leaf lettuce
-  - lactuca sativa crispa
-  - celtuce
-  - stem lettuce
-  - lactuca sativa asparagina
+  - - garden lettuce
+    - common lettuce
+    - lactuca sativa
+  - - cos lettuce
+    - romaine lettuce
+    - lactuca sativa longifolia
+  - - head lettuce
+    - lactuca sativa capitata
+  - - leaf lettuce
+    - lactuca sativa crispa
+  - - celtuce
+    - stem lettuce
+    - lactuca sativa asparagina
   sense: 11986306 lettuce
   synonyms:
   - lettuce
@@ -1017,21 +1023,21 @@ LightSwitch:
   - control
   - controller
   hyponyms:
-  - commutator
-  - cutout
-  - ignition switch
-  - push button
-  - push
-  - button
-  - selector
-  - selector switch
-  - three-way switch
-  - three-point switch
-  - time-switch
-  - toggle switch
-  - toggle
-  - on-off switch
-  - on/off switch
+  - - commutator
+  - - cutout
+  - - ignition switch
+  - - push button
+    - push
+    - button
+  - - selector
+    - selector switch
+  - - three-way switch
+    - three-point switch
+  - - time-switch
+  - - toggle switch
+    - toggle
+    - on-off switch
+    - on/off switch
   sense: 04372370 switch
   synonyms:
   - switch
@@ -1054,15 +1060,15 @@ Mirror:
   hypernyms:
   - reflector
   hyponyms:
-  - car mirror
-  - cheval glass
-  - hand glass
-  - hand mirror
-  - looking glass
-  - glass
-  - pier glass
-  - pier mirror
-  - speculum
+  - - car mirror
+  - - cheval glass
+  - - hand glass
+    - hand mirror
+  - - looking glass
+    - glass
+  - - pier glass
+    - pier mirror
+  - - speculum
   sense: 03773035 mirror
   synonyms:
   - mirror
@@ -1072,12 +1078,12 @@ Mug:
   hypernyms:
   - drinking vessel
   hyponyms:
-  - beer mug
-  - stein
-  - coffee mug
-  - toby
-  - toby jug
-  - toby fillpot jug
+  - - beer mug
+    - stein
+  - - coffee mug
+  - - toby
+    - toby jug
+    - toby fillpot jug
   sense: 03797390 mug
   synonyms:
   - mug
@@ -1114,34 +1120,34 @@ Painting:
   hypernyms:
   - graphic art
   hyponyms:
-  - abstraction
-  - cityscape
-  - daub
-  - distemper
-  - finger-painting
-  - icon
-  - ikon
-  - landscape
-  - miniature
-  - illumination
-  - monochrome
-  - mural
-  - wall painting
-  - nude
-  - nude painting
-  - oil painting
-  - pentimento
-  - sand painting
-  - seascape
-  - waterscape
-  - semi-abstraction
-  - still life
-  - tanka
-  - trompe l'oeil
-  - watercolor
-  - water-color
-  - watercolour
-  - water-colour
+  - - abstraction
+  - - cityscape
+  - - daub
+  - - distemper
+  - - finger-painting
+  - - icon
+    - ikon
+  - - landscape
+  - - miniature
+    - illumination
+  - - monochrome
+  - - mural
+    - wall painting
+  - - nude
+    - nude painting
+  - - oil painting
+  - - pentimento
+  - - sand painting
+  - - seascape
+    - waterscape
+  - - semi-abstraction
+  - - still life
+  - - tanka
+  - - trompe l'oeil
+  - - watercolor
+    - water-color
+    - watercolour
+    - water-colour
   sense: 03876519 painting
   synonyms:
   - painting
@@ -1153,17 +1159,17 @@ Pan:
   - cooking utensil
   - cookware
   hyponyms:
-  - dripping pan
-  - drip pan
-  - frying pan
-  - frypan
-  - skillet
-  - omelet pan
-  - omelette pan
-  - patty-pan
-  - roaster
-  - saucepan
-  - wok
+  - - dripping pan
+    - drip pan
+  - - frying pan
+    - frypan
+    - skillet
+  - - omelet pan
+    - omelette pan
+  - - patty-pan
+  - - roaster
+  - - saucepan
+  - - wok
   sense: 03880531 pan
   synonyms:
   - pan
@@ -1184,18 +1190,18 @@ Pen:
   hypernyms:
   - writing implement
   hyponyms:
-  - ballpoint
-  - ballpoint pen
-  - ballpen
-  - biro
-  - felt-tip pen
-  - felt-tipped pen
-  - felt tip
-  - magic marker
-  - fountain pen
-  - quill
-  - quill pen
-  - sharpie
+  - - ballpoint
+    - ballpoint pen
+    - ballpen
+    - biro
+  - - felt-tip pen
+    - felt-tipped pen
+    - felt tip
+    - magic marker
+  - - fountain pen
+  - - quill
+    - quill pen
+  - - sharpie
   sense: 03906997 pen
   synonyms:
   - pen
@@ -1205,8 +1211,8 @@ Pencil:
   hypernyms:
   - writing implement
   hyponyms:
-  - lead pencil
-  - slate pencil
+  - - lead pencil
+  - - slate pencil
   sense: 03908204 pencil
   synonyms:
   - pencil
@@ -1228,9 +1234,9 @@ Pillow:
   hypernyms:
   - cushion
   hyponyms:
-  - bed pillow
-  - bolster
-  - long pillow
+  - - bed pillow
+  - - bolster
+    - long pillow
   sense: 03938244 pillow
   synonyms:
   - pillow
@@ -1240,13 +1246,13 @@ Plate:
   hypernyms:
   - flatware
   hyponyms:
-  - dessert plate
-  - dinner plate
-  - paper plate
-  - salad plate
-  - salad bowl
-  - soup plate
-  - steel plate
+  - - dessert plate
+  - - dinner plate
+  - - paper plate
+  - - salad plate
+    - salad bowl
+  - - soup plate
+  - - steel plate
   sense: 03959485 plate
   synonyms:
   - plate
@@ -1269,19 +1275,19 @@ Pot:
   - cookware
   - vessel
   hyponyms:
-  - caldron
-  - cauldron
-  - coffeepot
-  - dixie
-  - dutch oven
-  - kettle
-  - boiler
-  - marmite
-  - pottle
-  - saucepot
-  - stockpot
-  - teapot
-  - urn
+  - - caldron
+    - cauldron
+  - - coffeepot
+  - - dixie
+  - - dutch oven
+  - - kettle
+    - boiler
+  - - marmite
+  - - pottle
+  - - saucepot
+  - - stockpot
+  - - teapot
+  - - urn
   sense: 03990474 pot
   synonyms:
   - pot
@@ -1297,15 +1303,15 @@ Potato:
   - starches
   - solanaceous vegetable
   hyponyms:
-  - baked potato
-  - french fries
-  - french-fried potatoes
-  - fries
-  - chips
-  - home fries
-  - home-fried potatoes
-  - mashed potato
-  - uruguay potato
+  - - baked potato
+  - - french fries
+    - french-fried potatoes
+    - fries
+    - chips
+  - - home fries
+    - home-fried potatoes
+  - - mashed potato
+  - - uruguay potato
   sense: 07710616 potato
   synonyms:
   - potato
@@ -1362,14 +1368,14 @@ Shelf:
   hypernyms:
   - support
   hyponyms:
-  - bookshelf
-  - hob
-  - mantel
-  - mantelpiece
-  - mantle
-  - mantlepiece
-  - chimneypiece
-  - overmantel
+  - - bookshelf
+  - - hob
+  - - mantel
+    - mantelpiece
+    - mantle
+    - mantlepiece
+    - chimneypiece
+  - - overmantel
   sense: 04190052 shelf
   synonyms:
   - shelf
@@ -1403,12 +1409,12 @@ Sink:
   hypernyms:
   - plumbing fixture
   hyponyms:
-  - kitchen sink
-  - washbasin
-  - basin
-  - washbowl
-  - washstand
-  - lavatory
+  - - kitchen sink
+  - - washbasin
+    - basin
+    - washbowl
+    - washstand
+    - lavatory
   sense: 04223580 sink
   synonyms:
   - sink
@@ -1418,12 +1424,12 @@ SinkBasin:
   hypernyms:
   - plumbing fixture
   hyponyms:
-  - kitchen sink
-  - washbasin
-  - basin
-  - washbowl
-  - washstand
-  - lavatory
+  - - kitchen sink
+  - - washbasin
+    - basin
+    - washbowl
+    - washstand
+    - lavatory
   sense: 04223580 sink
   synonyms:
   - sink
@@ -1436,20 +1442,20 @@ SoapBar:
   - cleanser
   - cleaner
   hyponyms:
-  - bar soap
-  - castile soap
-  - liquid soap
-  - saddle soap
-  - leather soap
-  - soap flakes
-  - soap powder
-  - built-soap powder
-  - washing powder
-  - soft soap
-  - green soap
-  - toilet soap
-  - face soap
-  - bath soap
+  - - bar soap
+  - - castile soap
+  - - liquid soap
+  - - saddle soap
+    - leather soap
+  - - soap flakes
+  - - soap powder
+    - built-soap powder
+    - washing powder
+  - - soft soap
+    - green soap
+  - - toilet soap
+    - face soap
+    - bath soap
   sense: 04253437 soap
   synonyms:
   - soap
@@ -1470,17 +1476,17 @@ Sofa:
   hypernyms:
   - seat
   hyponyms:
-  - convertible
-  - sofa bed
-  - daybed
-  - divan bed
-  - divan
-  - love seat
-  - loveseat
-  - tete-a-tete
-  - vis-a-vis
-  - settee
-  - squab
+  - - convertible
+    - sofa bed
+  - - daybed
+    - divan bed
+  - - divan
+  - - love seat
+    - loveseat
+    - tete-a-tete
+    - vis-a-vis
+  - - settee
+  - - squab
   sense: 04256520 sofa
   synonyms:
   - sofa
@@ -1507,16 +1513,16 @@ Spoon:
   - eating utensil
   - container
   hyponyms:
-  - dessert spoon
-  - runcible spoon
-  - soupspoon
-  - soup spoon
-  - sugar spoon
-  - sugar shell
-  - tablespoon
-  - tea maker
-  - teaspoon
-  - wooden spoon
+  - - dessert spoon
+  - - runcible spoon
+  - - soupspoon
+    - soup spoon
+  - - sugar spoon
+    - sugar shell
+  - - tablespoon
+  - - tea maker
+  - - teaspoon
+  - - wooden spoon
   sense: 04284002 spoon
   synonyms:
   - spoon
@@ -1526,7 +1532,7 @@ SprayBottle:
   hypernyms:
   - dispenser
   hyponyms:
-  - airbrush
+  - - airbrush
   sense: 02754103 atomizer
   synonyms:
   - atomizer
@@ -1543,15 +1549,15 @@ Statue:
   hypernyms:
   - sculpture
   hyponyms:
-  - herm
-  - nude
-  - nude sculpture
-  - nude statue
-  - olympian zeus
-  - sphinx
-  - terminus
-  - terminal figure
-  - term
+  - - herm
+  - - nude
+    - nude sculpture
+    - nude statue
+  - - olympian zeus
+  - - sphinx
+  - - terminus
+    - terminal figure
+    - term
   sense: 04306847 statue
   synonyms:
   - statue
@@ -1633,20 +1639,20 @@ Toilet:
   hypernyms:
   - room
   hyponyms:
-  - head
-  - public toilet
-  - comfort station
-  - public convenience
-  - convenience
-  - public lavatory
-  - restroom
-  - toilet facility
-  - wash room
-  - washroom
-  - water closet
-  - closet
-  - w.c.
-  - loo
+  - - head
+  - - public toilet
+    - comfort station
+    - public convenience
+    - convenience
+    - public lavatory
+    - restroom
+    - toilet facility
+    - wash room
+  - - washroom
+  - - water closet
+    - closet
+    - w.c.
+    - loo
   sense: 04446276 toilet
   synonyms:
   - toilet
@@ -1664,8 +1670,8 @@ Tomato:
   hypernyms:
   - solanaceous vegetable
   hyponyms:
-  - beefsteak tomato
-  - cherry tomato
+  - - beefsteak tomato
+  - - cherry tomato
   sense: 07734017 tomato
   synonyms:
   - tomato
@@ -1680,15 +1686,15 @@ Towel:
   - piece of cloth
   - piece of material
   hyponyms:
-  - bath towel
-  - beach towel
-  - dishtowel
-  - dish towel
-  - tea towel
-  - hand towel
-  - face towel
-  - paper towel
-  - roller towel
+  - - bath towel
+  - - beach towel
+  - - dishtowel
+    - dish towel
+    - tea towel
+  - - hand towel
+    - face towel
+  - - paper towel
+  - - roller towel
   sense: 04459362 towel
   synonyms:
   - towel
@@ -1708,7 +1714,7 @@ Vase:
   hypernyms:
   - jar
   hyponyms:
-  - urn
+  - - urn
   sense: 04522168 vase
   synonyms:
   - vase
@@ -1722,15 +1728,15 @@ Watch:
   - timekeeper
   - horologe
   hyponyms:
-  - analog watch
-  - digital watch
-  - hunter
-  - hunting watch
-  - pendulum watch
-  - pocket watch
-  - stem-winder
-  - wristwatch
-  - wrist watch
+  - - analog watch
+  - - digital watch
+  - - hunter
+    - hunting watch
+  - - pendulum watch
+  - - pocket watch
+  - - stem-winder
+  - - wristwatch
+    - wrist watch
   sense: 04555897 watch
   synonyms:
   - watch
@@ -1752,37 +1758,40 @@ Window:
   hypernyms:
   - framework
   hyponyms:
-  - bay window
-  - bow window
-  - casement window
-  - clerestory
-  - clearstory
-  - display window
-  - shop window
-  - shopwindow
-  - show window
-  - dormer
-  - dormer window
-  - double glazing
-  - double-hung window
-  - fanlight
-  - lancet window
-  - louvered window
-  - jalousie
-  - oeil de boeuf
-  - picture window
-  - pivoting window
-  - porthole
-  - rose window
-  - rosette
-  - sash window
-  - skylight
-  - sliding window
-  - stained-glass window
-  - storm window
-  - storm sash
-  - transom
-  - transom window
+  - - bay window
+    - bow window
+  - - casement window
+  - - clerestory
+    - clearstory
+  - - display window
+    - shop window
+    - shopwindow
+    - show window
+  - - dormer
+    - dormer window
+  - - dormer window
+  - - double glazing
+  - - double-hung window
+  - - fanlight
+  - - lancet window
+  - - louvered window
+    - jalousie
+  - - oeil de boeuf
+  - - picture window
+  - - pivoting window
+  - - porthole
+  - - rose window
+    - rosette
+  - - sash window
+  - - skylight
+    - fanlight
+  - - sliding window
+  - - stained-glass window
+  - - storm window
+    - storm sash
+  - - transom
+    - transom window
+    - fanlight
   sense: 04587648 window
   synonyms:
   - window
@@ -1792,11 +1801,11 @@ WineBottle:
   hypernyms:
   - bottle
   hyponyms:
-  - bota
-  - jeroboam
-  - double-magnum
-  - magnum
-  - nebuchadnezzar
+  - - bota
+  - - jeroboam
+    - double-magnum
+  - - magnum
+  - - nebuchadnezzar
   sense: 04591713 wine bottle
   synonyms:
   - wine bottle
