@@ -1,17 +1,28 @@
 # One multi-target Dockerfile: `docker build --target planner .` (compose.yaml builds each target).
 # CPU-only by default. For a CPU build of torch from another index, pass
 #   --build-arg TORCH_PIP_ARGS="--index-url <your CPU wheel index>"
-FROM python:3.11-slim AS base
+# BASE_IMAGE: any Debian-like image whose `python` and `pip` are Python 3.11 on PATH (scripts/compose-test
+# builds one from Debian's archive, for machines that reach no registry; docs/compose.md).
+# Behind a TLS-intercepting proxy, give pip the proxy's CA bundle as the build secret `pip_ca`
+# (`--secret id=pip_ca,src=/etc/ssl/certs/ca-certificates.crt`): it is mounted only while pip runs,
+# never stored in the image. Without the secret, pip uses its own CA bundle.
+ARG BASE_IMAGE=python:3.11-slim
+FROM ${BASE_IMAGE} AS base
 ARG TORCH_PIP_ARGS=""
 ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 PIP_NO_CACHE_DIR=1 HF_HUB_OFFLINE=1 TRANSFORMERS_OFFLINE=1 \
     ROBOGPT_DATA_DIR=/app/data
 WORKDIR /app
-RUN pip install ${TORCH_PIP_ARGS} torch==2.13.0
+RUN --mount=type=secret,id=pip_ca \
+    if [ -s /run/secrets/pip_ca ]; then export PIP_CERT=/run/secrets/pip_ca; fi; \
+    pip install ${TORCH_PIP_ARGS} torch==2.13.0
 COPY shared/ shared/
 COPY services/ services/
 COPY data/ data/
 COPY cli/ cli/
-RUN pip install ./shared "./services/planner[ml]" ./services/perception ./services/replan \
+# Non-editable installs: package data and weights travel in the wheels; the ALFRED files are /app/data.
+RUN --mount=type=secret,id=pip_ca \
+    if [ -s /run/secrets/pip_ca ]; then export PIP_CERT=/run/secrets/pip_ca; fi; \
+    pip install ./shared "./services/planner[ml]" ./services/perception ./services/replan \
         ./services/simulator ./services/orchestrator ./cli
 RUN useradd --create-home robogpt
 USER robogpt

@@ -1,8 +1,15 @@
 # The RoboGPT stack on Docker: `docker compose up --build`, then http://localhost:8000.
 # Scale episode workers with `docker compose up --scale worker=N`.
+# Images: BASE_IMAGE (the Dockerfile's base, default python:3.11-slim) and REDIS_IMAGE (default
+# redis:7.2) come from the environment; scripts/compose-test builds both from Debian's archive on a
+# machine that reaches no registry, and runs the stack end to end (docs/compose.md).
 # tests/integration/test_compose.py checks this file against the compose spec and against what
 # `robogpt up` starts (cli/robogpt_cli/stack.py): same services, ports and environment.
 name: robogpt
+
+x-build-args: &build-args
+  BASE_IMAGE: ${BASE_IMAGE:-python:3.11-slim}
+  TORCH_PIP_ARGS: ${TORCH_PIP_ARGS:-}
 
 x-healthcheck: &healthcheck
   interval: 5s
@@ -12,7 +19,7 @@ x-healthcheck: &healthcheck
 
 services:
   redis:
-    image: redis:7.2
+    image: ${REDIS_IMAGE:-redis:7.2}
     command: ["redis-server", "--appendonly", "yes", "--appendfsync", "everysec", "--save", ""]
     volumes:
       - redis-data:/data
@@ -21,7 +28,7 @@ services:
       test: ["CMD", "redis-cli", "ping"]
 
   planner:
-    build: { context: ., target: planner }
+    build: { context: ., target: planner, args: *build-args }
     environment:
       ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       PLANNER_HOST: 0.0.0.0
@@ -31,7 +38,7 @@ services:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8001/readyz')"]
 
   perception:
-    build: { context: ., target: perception }
+    build: { context: ., target: perception, args: *build-args }
     environment:
       ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       PERCEPTION_HOST: 0.0.0.0
@@ -44,7 +51,7 @@ services:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8002/readyz')"]
 
   replan:
-    build: { context: ., target: replan }
+    build: { context: ., target: replan, args: *build-args }
     environment:
       ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       REPLAN_HOST: 0.0.0.0
@@ -54,7 +61,7 @@ services:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8003/readyz')"]
 
   simulator:
-    build: { context: ., target: simulator }
+    build: { context: ., target: simulator, args: *build-args }
     environment:
       ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       SIMULATOR_HOST: 0.0.0.0
@@ -64,7 +71,7 @@ services:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8004/readyz')"]
 
   orchestrator:
-    build: { context: ., target: orchestrator }
+    build: { context: ., target: orchestrator, args: *build-args }
     environment:
       ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       ORCHESTRATOR_HOST: 0.0.0.0
@@ -89,7 +96,7 @@ services:
   # Episode workers: as many as you like (`docker compose up --scale worker=N`); configured as the
   # orchestrator is, less its host and port.
   worker:
-    build: { context: ., target: worker }
+    build: { context: ., target: worker, args: *build-args }
     environment:
       ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       ORCHESTRATOR_REDIS_URL: redis://redis:6379/0

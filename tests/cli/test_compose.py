@@ -72,3 +72,53 @@ def test_dockerfile_has_a_target_per_service_running_the_kit_server():
     for spec in SERVICES:
         stage = text.split(f"FROM base AS {spec.name}\n", 1)[1].split("FROM ", 1)[0]
         assert f'"robogpt_shared.kit.serve", "{spec.name}"]' in stage, spec.name
+
+
+# The images come from a configurable base (scripts/compose-test builds both bases from Debian's
+# archive where no registry is reachable; docs/compose.md).
+BUILT = [name for name, svc in COMPOSE["services"].items() if "build" in svc]
+PIP_CA = ROOT / "scripts" / "compose" / "pip-ca.yaml"
+
+
+def test_base_and_redis_images_are_configurable_with_registry_defaults():
+    assert COMPOSE["services"]["redis"]["image"] == "${REDIS_IMAGE:-redis:7.2}"
+    text = (ROOT / "Dockerfile").read_text()
+    assert "ARG BASE_IMAGE=python:3.11-slim\nFROM ${BASE_IMAGE} AS base\n" in text
+    for name in BUILT:
+        args = COMPOSE["services"][name]["build"]["args"]
+        assert args == {"BASE_IMAGE": "${BASE_IMAGE:-python:3.11-slim}", "TORCH_PIP_ARGS": "${TORCH_PIP_ARGS:-}"}, name
+
+
+def test_the_image_holds_the_data_and_installs_the_packages_not_editable():
+    text = (ROOT / "Dockerfile").read_text()
+    assert "ROBOGPT_DATA_DIR=/app/data" in text and "COPY data/ data/" in text
+    assert "pip install -e" not in text and "--editable" not in text
+    ignored = (ROOT / ".dockerignore").read_text().split()
+    assert not {"data", "data/", "shared", "services", "cli"} & set(ignored)
+
+
+def test_the_ca_bundle_is_a_build_secret_never_a_layer():
+    text = (ROOT / "Dockerfile").read_text()
+    pip_runs = [block for block in text.split("\nRUN ")[1:] if "pip install" in block]
+    assert pip_runs and all(b.startswith("--mount=type=secret,id=pip_ca") for b in pip_runs)
+    code = [line for line in text.splitlines() if not line.lstrip().startswith("#")]
+    assert not [line for line in code if "ca-certificates" in line or "secrets/pip_ca " in line and "COPY" in line]
+    override = yaml.safe_load(PIP_CA.read_text())
+    assert set(override["services"]) == set(BUILT)
+    assert all(svc == {"build": {"secrets": ["pip_ca"]}} for svc in override["services"].values())
+    assert override["secrets"] == {"pip_ca": {"file": "${PIP_CA_BUNDLE:-/etc/ssl/certs/ca-certificates.crt}"}}
+
+
+def test_the_override_validates_against_the_compose_spec():
+    checker = Path(sys.executable).with_name("check-jsonschema")
+    result = subprocess.run([str(checker), "--builtin-schema", "vendor.compose-spec", str(PIP_CA)],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+@pytest.mark.parametrize("script", ["scripts/compose-test", "scripts/compose/build-base"])
+def test_the_compose_scripts_parse(script):
+    path = ROOT / script
+    assert path.stat().st_mode & 0o111, f"{script} is not executable"
+    result = subprocess.run(["bash", "-n", str(path)], capture_output=True, text=True, timeout=30)
+    assert result.returncode == 0, result.stderr
