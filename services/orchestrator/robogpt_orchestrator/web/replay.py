@@ -23,7 +23,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from robogpt_shared.contracts.episode import EpisodeOptions, StepRecord, TaskSpec
-from robogpt_shared.contracts.simulator import Action, Observation, ResetRequest
+from robogpt_shared.contracts.simulator import Action, Observation, ResetRequest, StepResult
 from robogpt_shared.contracts.viewer import FrameNotReady, KnownObject
 from robogpt_shared.geometry import Pose, decode_depth, decode_segmentation
 from robogpt_shared.kit.errors import NotFound, ServiceError
@@ -126,6 +126,20 @@ def same_pose(a, b) -> bool:
     return all(abs(getattr(a, f) - getattr(b, f)) <= POSE_TOLERANCE for f in ("x", "z", "rotation", "horizon"))
 
 
+def diverges(result: StepResult, record: StepRecord) -> bool:
+    """Whether a replayed step differs from its record: its success, or its pose past POSE_TOLERANCE."""
+    return result.action_success != record.success or (
+        record.pose is not None and not same_pose(result.observation.pose, record.pose))
+
+
+def replay_reset(source: ReplaySource) -> ResetRequest:
+    """The reset a replay of `source` starts from: its task, its seed, frames rendered."""
+    from robogpt_orchestrator.tasks import resolve_task
+
+    task = resolve_task(source.task, source.data_dirs, EpisodeOptions(seed=source.seed))
+    return task.reset.model_copy(update={"render": True})
+
+
 class ReplayCache:
     def __init__(self, simulator_for: Callable[[], Awaitable[Any]] | Any, *, owns_simulator: bool = False,
                  max_sessions: int = 8, kept_frames: int = 1000) -> None:
@@ -207,13 +221,10 @@ class ReplayCache:
                 s.moves.append((step, x, z))
 
     async def _reset(self, source: ReplaySource, session: Session) -> None:
-        from robogpt_orchestrator.tasks import resolve_task
-
         sim = await self.simulator()
         if session.sim_episode is not None:
             await self._close(session)
-        task = resolve_task(source.task, source.data_dirs, EpisodeOptions(seed=source.seed))
-        reset = await sim.reset(ResetRequest.model_validate({**task.reset.model_dump(), "render": True}))
+        reset = await sim.reset(replay_reset(source))
         session.sim_episode, session.at = reset.episode_id, 0
         session.kept.clear()
         session.sightings.clear()
@@ -232,9 +243,7 @@ class ReplayCache:
             result = await sim.step(session.sim_episode, action_of(record))
             self.steps_replayed += 1
             session.at += 1
-            differs = result.action_success != record.success or (
-                record.pose is not None and not same_pose(result.observation.pose, record.pose))
-            if differs and session.diverged_at is None:
+            if diverges(result, record) and session.diverged_at is None:
                 session.diverged_at = session.at
             self._see(session, session.at, result.observation)
             self._keep(session, Frame.of(session.at, result.observation, record))

@@ -25,11 +25,11 @@ from typing import Protocol
 
 import numpy as np
 
-from robogpt_shared.contracts.episode import EpisodeOptions, StepRecord
-from robogpt_shared.contracts.simulator import Observation, ResetRequest
+from robogpt_shared.contracts.episode import StepRecord
+from robogpt_shared.contracts.simulator import Observation
 from robogpt_shared.contracts.viewer import FrameNotReady, ReplayEpisode
 from robogpt_shared.kit.errors import Conflict, InvalidInput, ServiceError
-from robogpt_orchestrator.web.replay import ReplaySource, action_of, same_pose
+from robogpt_orchestrator.web.replay import ReplaySource, action_of, diverges, replay_reset
 
 FORMATS = {"mp4": "video/mp4", "gif": "image/gif"}
 DEFAULT_FPS = 4.0
@@ -135,6 +135,8 @@ class Composer:
         width = w + GAP + self.map_w
         height = h + 3 * CAPTION_LINE + 2 * CAPTION_PAD
         self.width, self.height = width + width % 2, height + height % 2  # even sides: what codecs expect
+        w, h = round(self.width * scale), round(self.height * scale)
+        self.size = (w + w % 2, h + h % 2)  # (width, height) of the frames written, scaled, sides even
 
     def frame(self, rgb: np.ndarray, topdown: np.ndarray, path: list[tuple[float, float]],
               lines: list[tuple[str, tuple[int, int, int]]]) -> np.ndarray:
@@ -160,8 +162,7 @@ class Composer:
                         cv2.LINE_AA)
             y += CAPTION_LINE
         if self.scale != 1.0:
-            w, h = round(self.width * self.scale), round(self.height * self.scale)
-            canvas = cv2.resize(canvas, (w + w % 2, h + h % 2), interpolation=cv2.INTER_AREA)
+            canvas = cv2.resize(canvas, self.size, interpolation=cv2.INTER_AREA)
         return canvas
 
 
@@ -231,8 +232,6 @@ async def write_video(simulator, source: VideoSource, out: Path, *, fmt: str = "
                       fps: float = DEFAULT_FPS) -> VideoInfo:
     """Replays `source` on `simulator` (a SimulatorPort: reset, step, topdown, close_episode) and writes
     its video to `out`: frame 0 the reset, then one frame per recorded step."""
-    from robogpt_orchestrator.tasks import resolve_task
-
     if fmt not in FORMATS:
         raise InvalidInput(f"no video format {fmt!r}", detail={"formats": list(FORMATS)})
     if not 0 < fps <= MAX_FPS:
@@ -240,8 +239,7 @@ async def write_video(simulator, source: VideoSource, out: Path, *, fmt: str = "
     episode = source.episode()
     n = await source.count()
     records = await source.records(0, n)
-    task = resolve_task(source.task, source.data_dirs, EpisodeOptions(seed=source.seed))
-    reset = await simulator.reset(ResetRequest.model_validate({**task.reset.model_dump(), "render": True}))
+    reset = await simulator.reset(replay_reset(source))
     sim_episode = reset.episode_id
     poses = [(reset.observation.pose.x, reset.observation.pose.z)]
     poses += [(r.pose.x, r.pose.z) for r in records if r.pose is not None]
@@ -276,8 +274,7 @@ async def write_video(simulator, source: VideoSource, out: Path, *, fmt: str = "
             path.append(at)
         if composer is None:
             composer = Composer(rgb.shape[:2], top.shape[:2], scale=0.5 if fmt == "gif" else 1.0)
-            size = (round(composer.width * composer.scale), round(composer.height * composer.scale))
-            size = (size[0] + size[0] % 2, size[1] + size[1] % 2)
+            size = composer.size
             writer = (_Gif if fmt == "gif" else _Mp4)(out, fps, size)
         lines, drawn = caption(episode, k, n, record), list(path)
         await asyncio.to_thread(lambda: writer.add(composer.frame(rgb, top, drawn, lines)))
@@ -286,9 +283,7 @@ async def write_video(simulator, source: VideoSource, out: Path, *, fmt: str = "
         await add(0, reset.observation, None)
         for k, record in enumerate(records, 1):
             result = await simulator.step(sim_episode, action_of(record))
-            differs = result.action_success != record.success or (
-                record.pose is not None and not same_pose(result.observation.pose, record.pose))
-            if differs and diverged_at is None:
+            if diverges(result, record) and diverged_at is None:
                 diverged_at = k
             await add(k, result.observation, record)
         await asyncio.to_thread(writer.close)
