@@ -8,7 +8,6 @@ episodes). Every child runs in its own session, so `down` can end it and all it 
 from __future__ import annotations
 
 import fcntl
-import json
 import os
 import secrets
 import signal
@@ -17,35 +16,14 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import httpx
 
 from robogpt_cli.stack import SERVICES, service_env, worker_env
+from robogpt_shared.stack_state import STATE_FILE, ProcessInfo, StackState
 from robogpt_shared.kit.settings import INTERNAL_TOKEN_ENV
 from robogpt_shared.redis_server import EmbeddedRedis, free_port
-
-STATE_FILE = "stack.json"
-
-
-def state_dir() -> Path:
-    return Path(os.environ.get("ROBOGPT_HOME", ".robogpt")).resolve()
-
-
-@dataclass
-class ProcessInfo:
-    """One process of the stack. `argv` and `env` (the variables it was given on top of the
-    launcher's environment) say how to start it again; a process without `argv` joined the stack
-    by itself (a `robogpt worker` started by hand) and is stopped by `down` but not restarted."""
-
-    name: str
-    pid: int
-    url: str
-    log: str
-    argv: list[str] = field(default_factory=list)
-    env: dict[str, str] = field(default_factory=dict)
-
 
 def spawn(argv: list[str], env: dict[str, str], log: str) -> int:
     """Start one process of the stack in its own session, output appended to `log`; its pid."""
@@ -65,36 +43,6 @@ def locked(home: Path) -> Iterator[None]:
             yield
         finally:
             fcntl.flock(fh, fcntl.LOCK_UN)
-
-
-@dataclass
-class StackState:
-    redis_url: str
-    redis_embedded: bool
-    processes: list[ProcessInfo] = field(default_factory=list)
-    started_at: float = field(default_factory=time.time)
-    internal_token: str = ""  # the services' shared secret (ROBOGPT_INTERNAL_TOKEN); the file is 0600
-
-    def save(self, home: Path) -> None:
-        path = home / STATE_FILE
-        path.touch(mode=0o600, exist_ok=True)
-        path.chmod(0o600)
-        path.write_text(json.dumps(asdict(self), indent=2))
-
-    @classmethod
-    def load(cls, home: Path) -> StackState | None:
-        path = home / STATE_FILE
-        if not path.exists():
-            return None
-        raw = json.loads(path.read_text())
-        return cls(
-            redis_url=raw["redis_url"], redis_embedded=raw["redis_embedded"],
-            processes=[ProcessInfo(**p) for p in raw["processes"]], started_at=raw["started_at"],
-            internal_token=raw.get("internal_token", ""),
-        )
-
-    def urls(self) -> dict[str, str]:
-        return {p.name: p.url for p in self.processes if p.url.startswith("http")}
 
 
 class StackError(RuntimeError):

@@ -22,7 +22,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from robogpt_cli.launcher import StackState, locked, pid_alive, spawn
+from robogpt_cli.launcher import locked, pid_alive, spawn
+from robogpt_shared.stack_state import StackState
 
 FIRST_DELAY_S = 1.0
 MAX_DELAY_S = 30.0

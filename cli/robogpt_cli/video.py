@@ -147,7 +147,7 @@ def route(target: str, fmt: str) -> str:
 
 def default_url() -> str:
     """The local stack's orchestrator (`robogpt up`), else http://127.0.0.1:8000."""
-    from robogpt_cli.launcher import StackState, state_dir
+    from robogpt_shared.stack_state import StackState, state_dir
 
     try:
         state = StackState.load(state_dir())

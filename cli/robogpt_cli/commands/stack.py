@@ -14,14 +14,13 @@ from rich.table import Table
 
 from robogpt_cli.launcher import (
     StackError,
-    StackState,
     pid_alive,
     readiness,
     start_stack,
     start_supervisor,
-    state_dir,
     stop_stack,
 )
+from robogpt_shared.stack_state import StackState, state_dir
 from robogpt_cli.supervise import supervise
 
 console = Console(stderr=True)

@@ -43,7 +43,8 @@ def join_local_stack(consumer: str) -> bool:
     points elsewhere."""
     import os
 
-    from robogpt_cli.launcher import join_stack, state_dir
+    from robogpt_cli.launcher import join_stack
+    from robogpt_shared.stack_state import state_dir
     from robogpt_cli.stack import as_worker_env
 
     if os.environ.get("ORCHESTRATOR_REDIS_URL"):

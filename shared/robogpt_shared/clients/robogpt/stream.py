@@ -22,6 +22,7 @@ from robogpt_shared.kit.errors import (
     UpstreamError,
 )
 from robogpt_shared.kit.logging import request_id_var
+from robogpt_shared.stack_state import STATE_FILE, StackState, state_dir
 
 DEFAULT_URL = "http://127.0.0.1:8000"
 DEFAULT_PLANNER_URL = "http://127.0.0.1:8001"
@@ -86,26 +87,20 @@ def _path_id(episode_id: str) -> str:
     return quote(str(episode_id), safe="")
 
 
-def _stack_file(home: str | os.PathLike[str] | None) -> Path:
-    folder = Path(home) if home is not None else Path(os.environ.get("ROBOGPT_HOME", ".robogpt"))
-    return folder.resolve() / "stack.json"
-
-
 def _from_stack(home: str | os.PathLike[str] | None) -> dict[str, Any]:
-    """The orchestrator's and the planner's URLs and the internal token of a stack `robogpt up` runs."""
-    path = _stack_file(home)
-    try:
-        raw = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise FileNotFoundError(f"no stack state at {path}: start one with `robogpt up` "
-                                "(or set ROBOGPT_HOME to its state folder)") from None
-    urls = {p["name"]: p["url"] for p in raw.get("processes", [])
-            if str(p.get("url", "")).startswith("http")}
+    """The orchestrator's and the planner's URLs and the internal token of a stack `robogpt up` runs
+    (robogpt_shared.stack_state, in `home`, else ROBOGPT_HOME's folder)."""
+    folder = Path(home).resolve() if home is not None else state_dir()
+    state = StackState.load(folder)
+    if state is None:
+        raise FileNotFoundError(f"no stack state at {folder / STATE_FILE}: start one with `robogpt up` "
+                                "(or set ROBOGPT_HOME to its state folder)")
+    urls = state.urls()
     if "orchestrator" not in urls:
-        raise ValueError(f"{path} names no orchestrator")
+        raise ValueError(f"{folder / STATE_FILE} names no orchestrator")
     found: dict[str, Any] = {"base_url": urls["orchestrator"], "planner_url": urls.get("planner"),
-                             "internal_token": raw.get("internal_token") or None}
-    orchestrator_env = next((p.get("env") or {} for p in raw["processes"] if p["name"] == "orchestrator"), {})
+                             "internal_token": state.internal_token or None}
+    orchestrator_env = next((p.env for p in state.processes if p.name == "orchestrator"), {})
     if orchestrator_env.get(API_TOKEN_ENV):  # given to the stack's orchestrator (else: the environment)
         found["api_token"] = orchestrator_env[API_TOKEN_ENV]
     return found
