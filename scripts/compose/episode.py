@@ -14,46 +14,50 @@ import subprocess
 import sys
 import time
 
-import httpx
+from robogpt_shared.clients import RoboGPT
+from robogpt_shared.contracts.episode import EpisodeStatus
 
 URL = os.environ.get("ROBOGPT_URL", "http://127.0.0.1:8000")
-BODY = {
-    "instruction": "Put the soap bottle in the cabinet under the sink.",
-    "task": {"kind": "alfred",
-             "trajectory": "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"},
-}
-HEADERS = {"Authorization": f"Bearer {os.environ['ORCHESTRATOR_API_TOKEN']}"} if os.environ.get("ORCHESTRATOR_API_TOKEN") else {}
+INSTRUCTION = "Put the soap bottle in the cabinet under the sink."
+TRAJECTORY = "valid_seen/pick_and_place_simple-SoapBottle-None-Cabinet-414/trial_T20190908_110131_524518"
+
+
+def client() -> RoboGPT:
+    """The project's own client (the API token from ORCHESTRATOR_API_TOKEN, as it reads by default)."""
+    return RoboGPT(URL, timeout=30)
+
+
+def create(robo: RoboGPT) -> str:
+    return robo.episodes.create(INSTRUCTION, trajectory=TRAJECTORY).episode_id
 
 
 def say(msg: str) -> None:
     print(f"episode: {msg}", file=sys.stderr, flush=True)
 
 
-def wait_all(http: httpx.Client, eids: list[str], t0: float, timeout: float) -> list[dict]:
+def wait_all(robo: RoboGPT, eids: list[str], t0: float, timeout: float) -> list:
     done = []
     for eid in eids:
-        while (got := http.get(f"/episodes/{eid}").json())["status"] in ("queued", "running"):
-            if time.monotonic() - t0 > timeout:
-                raise SystemExit(f"episode {eid} still {got['status']} after {timeout:.0f} s")
-            time.sleep(0.5)
-        if got["status"] != "succeeded":
-            raise SystemExit(f"episode {eid} {got['status']}: {got['failure']}")
-        m = got["metrics"]
-        assert m["success"] and m["goal_conditions_met"] == m["goal_conditions_total"] > 0, m
+        try:
+            got = robo.episodes.wait(eid, timeout=max(0.1, timeout - (time.monotonic() - t0)), poll=0.5)
+        except TimeoutError as exc:
+            raise SystemExit(f"{exc} ({timeout:.0f} s in all)") from None
+        if got.status is not EpisodeStatus.SUCCEEDED:
+            raise SystemExit(f"episode {eid} {got.status.value}: {got.failure}")
+        m = got.metrics
+        assert m.success and m.goal_conditions_met == m.goal_conditions_total > 0, m
         done.append(got)
     return done
 
 
 def run_episode(timeout: float) -> None:
     t0 = time.monotonic()
-    with httpx.Client(base_url=URL, timeout=30, headers=HEADERS) as http:
-        created = http.post("/episodes", json=BODY)
-        created.raise_for_status()
-        eid = created.json()["episode_id"]
+    with client() as robo:
+        eid = create(robo)
         say(f"{eid} created")
-        got = wait_all(http, [eid], t0, timeout)[0]
-    m = got["metrics"]
-    say(f"{eid} succeeded: {m['steps']} steps, goal conditions {m['goal_conditions_met']}/{m['goal_conditions_total']}, "
+        got = wait_all(robo, [eid], t0, timeout)[0]
+    m = got.metrics
+    say(f"{eid} succeeded: {m.steps} steps, goal conditions {m.goal_conditions_met}/{m.goal_conditions_total}, "
         f"{time.monotonic() - t0:.1f} s")
 
 
@@ -62,17 +66,17 @@ def restart_midway(restart: str, timeout: float, n: int = 5) -> None:
     while `restart` starts), `restart` run once one of them is past its first steps, then all n
     must succeed."""
     t0 = time.monotonic()
-    with httpx.Client(base_url=URL, timeout=30, headers=HEADERS) as http:
-        eids = [http.post("/episodes", json=BODY).json()["episode_id"] for _ in range(n)]
-        while not any((got := http.get(f"/episodes/{e}").json())["status"] == "running" and got["steps_taken"] >= 2
+    with client() as robo:
+        eids = [create(robo) for _ in range(n)]
+        while not any((got := robo.episodes.get(e)).status is EpisodeStatus.RUNNING and got.steps_taken >= 2
                       for e in eids):
             if time.monotonic() - t0 > timeout:
                 raise SystemExit("no episode started running")
             time.sleep(0.1)
-        say(f"{got['episode_id']} running at step {got['steps_taken']}: {restart}")
+        say(f"{got.episode_id} running at step {got.steps_taken}: {restart}")
         subprocess.run(shlex.split(restart), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         restarted = time.monotonic()
-        wait_all(http, eids, t0, timeout)
+        wait_all(robo, eids, t0, timeout)
     say(f"all {n} episodes succeeded, {time.monotonic() - restarted:.1f} s after the restart")
 
 
@@ -90,9 +94,9 @@ def consumers(want: int, timeout: float) -> None:
     workers = {cid[:12] for cid in ps("worker", "{{.ID}}")}
     assert len(workers) == want, f"{len(workers)} worker containers, want {want}"
     t0 = time.monotonic()
-    with httpx.Client(base_url=URL, timeout=30, headers=HEADERS) as http:
-        eids = [http.post("/episodes", json=BODY).json()["episode_id"] for _ in range(2 * want)]
-        wait_all(http, eids, t0, timeout)
+    with client() as robo:
+        eids = [create(robo) for _ in range(2 * want)]
+        wait_all(robo, eids, t0, timeout)
     out = subprocess.run([engine, "exec", ps("redis", "{{.Names}}")[0], "redis-cli", "XINFO", "CONSUMERS",
                           "robogpt:episodes:queue", "workers"], check=True, capture_output=True, text=True).stdout.split()
     names = [out[i + 1] for i in range(len(out) - 1) if out[i] == "name"]
