@@ -5,6 +5,7 @@ from __future__ import annotations
 from robogpt_shared.contracts.simulator import Frames, ObjectState, Observation
 from robogpt_shared.geometry import DEFAULT_CAMERA, Camera, encode_depth, encode_rgb, encode_segmentation
 
+from robogpt_simulator.appearance import FLAT, Appearance
 from robogpt_simulator.visibility import visibility
 from robogpt_simulator.world import SimObject, World
 
@@ -23,14 +24,14 @@ def object_state(world: World, o: SimObject, vis: dict[str, tuple[bool, float]])
 
 
 def observation(episode_id: str, step: int, world: World, *, render: bool,
-                camera: Camera = DEFAULT_CAMERA) -> Observation:
+                camera: Camera = DEFAULT_CAMERA, appearance: Appearance = FLAT) -> Observation:
     vis = visibility(world, camera)
     visible = [object_state(world, world.objects[oid], vis) for oid, (seen, _) in vis.items() if seen]
     frames = None
     if render:
         from robogpt_simulator.render import render_frames
 
-        rgb, depth, seg, ids = render_frames(world, camera)
+        rgb, depth, seg, ids = render_frames(world, camera, appearance)
         frames = Frames(width=camera.width, height=camera.height, rgb=encode_rgb(rgb), depth=encode_depth(depth),
                         segmentation=encode_segmentation(seg), instance_ids={str(k): v for k, v in ids.items()})
     return Observation(episode_id=episode_id, step=step, pose=world.agent.pose(), held_object=world.held,

@@ -201,6 +201,9 @@ class ResetRequest(Contract):
     seed: int | None = Field(None, ge=0, le=2**32 - 1)
     render: bool = True
     frame_size: int = Field(300, ge=32, le=600)
+    # None: every object type in one flat colour; a seed: the textured look drawn from it (materials,
+    # light, camera; the built-in simulator's appearance.py says which seeds are train / valid / eval)
+    appearance_seed: int | None = Field(None, ge=0, le=2**32 - 1)
     # the episode's limits (the simulator alone enforces them): ALFRED's 1000 steps and 10 failed
     # actions at most; past either the episode is truncated and a further step is EpisodeOver
     max_steps: int = Field(1000, ge=1, le=1000)

@@ -22,6 +22,7 @@ from robogpt_shared.geometry import Camera
 
 from robogpt_simulator import dynamics, goals
 from robogpt_simulator.actions import check_action
+from robogpt_simulator.appearance import FLAT, Appearance
 from robogpt_simulator.backends.base import EpisodeInfo
 from robogpt_simulator.backends.limits import EpisodeLimits, LimitCounters
 from robogpt_shared.alfred import DEFAULT_DIR, find_trajectory
@@ -44,6 +45,7 @@ class BuiltinSimulator(LimitCounters):
         self._info: EpisodeInfo | None = None
         self.render = render
         self.camera = Camera()
+        self.appearance = FLAT
         self.limits = EpisodeLimits()
         self.rng = random.Random(0)
 
@@ -68,6 +70,7 @@ class BuiltinSimulator(LimitCounters):
         self.rng = random.Random(seed)
         self.render = opts.render
         self.camera = Camera(width=opts.frame_size, height=opts.frame_size)
+        self.appearance = FLAT if opts.appearance_seed is None else Appearance.textured(opts.appearance_seed)
         self.limits = EpisodeLimits(max_steps=opts.max_steps, max_failures=opts.max_failures)
         episode_id = self.episode_id or uuid.UUID(int=random.Random(f"{seed}:{episode.source}").getrandbits(128)).hex
         self._info = EpisodeInfo(episode_id, episode.scene, episode.goal, episode.goal_text, episode.expert_path_length)
@@ -161,7 +164,8 @@ class BuiltinSimulator(LimitCounters):
     # ---- reading ----------------------------------------------------------------------------
     def _observe(self) -> Observation:
         ep = self._require()
-        return observation(self._info.episode_id, self.steps, ep.world, render=self.render, camera=self.camera)
+        return observation(self._info.episode_id, self.steps, ep.world, render=self.render, camera=self.camera,
+                           appearance=self.appearance)
 
     def goal_status(self) -> GoalStatus:
         ep = self._require()
