@@ -34,6 +34,11 @@ def _pct(x: float) -> str:
     return f"{100 * x:.1f}%"
 
 
+def _share(x: float | None) -> str:
+    """A percentage, or "n/a" where nothing was counted (precision with no plan returned)."""
+    return "n/a" if x is None else _pct(x)
+
+
 @contextmanager
 def eval_progress(description: str, total: int, bar_console: Console) -> Iterator[Callable[[int, int], None]]:
     """A rich progress bar on `bar_console` (stderr) while `total` items are evaluated; it yields the
@@ -57,7 +62,8 @@ def eval_(
     perturb: Annotated[str | None, typer.Option(help="rewrite each instruction: lower, typos, polite")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
-    """Print HLP ACC overall and per task type / category, step accuracy, confusion and latency."""
+    """Print HLP ACC overall and per task type / category, precision (exactly right / returned plans)
+    and refusal rate (4xx) beside it, step accuracy, confusion and latency."""
     from robogpt_planner.main import build_service
     from robogpt_planner.registry import BACKENDS
     from robogpt_planner.settings import PlannerSettings
@@ -110,11 +116,15 @@ def _print(out: dict, file: Path, with_steps: bool) -> None:
     console.print(f"[bold]{file.name}[/bold]  backend={out['backend']}  model={out['model']}  ({mode})")
     console.print(
         f"HLP ACC [bold]{_pct(out['hlp_acc'])}[/bold] ({out['correct']}/{out['n']})   "
+        f"precision [bold]{_share(out['precision'])}[/bold] ({out['correct']}/{out['returned']} returned)   "
+        f"refused {_pct(out['refusal_rate'])} ({out['refused']})   "
         f"step accuracy {_pct(out['step_acc'])}"
     )
-    table = Table("task type / category", "n", "HLP ACC", "step acc")
+    table = Table("task type / category", "n", "HLP ACC", "precision", "refused", "step acc")
     for name, s in out["per_type"].items():
-        table.add_row(name, str(s["n"]), _pct(s["hlp_acc"]), _pct(s["step_acc"]))
+        table.add_row(name, str(s["n"]), _pct(s["hlp_acc"]),
+                      f"{_share(s['precision'])} ({s['correct']}/{s['returned']})",
+                      f"{_pct(s['refusal_rate'])} ({s['refused']})", _pct(s["step_acc"]))
     console.print(table)
     confusion = Table("reference", "predicted plan shape", "n", title="task-type confusion (off-diagonal)")
     for c in out["confusion"]:

@@ -4,6 +4,11 @@ Each record has `instruction` (optional `prefix`, `category` or `task_type`, `lo
 reference: a canonical `plan`, or — when `plan` is absent or ALFRED's `high_pddl` — the ALFRED task
 fields expanded per spec/plan.md. Records are planned one at a time, so `latency_ms` is the
 per-instruction time of the backend (no HTTP).
+
+Next to HLP ACC (a refusal counts as wrong there), precision: the share of the plans the backend
+returned that are exactly right. A refusal is a 4xx ServiceError (e.g. 422 unplannable_instruction);
+the refusal rate is refusals over all records. A 5xx (backend down, timeout) is a failure: neither
+a returned plan nor a refusal. Both figures come overall and per task type / category.
 """
 
 from __future__ import annotations
@@ -61,6 +66,42 @@ def percentile(values: Sequence[float], q: float) -> float:
 
 
 @dataclass
+class Precision:
+    """Counts behind precision and refusal rate of one group (or the whole split)."""
+
+    n: int = 0
+    returned: int = 0  # a plan came back
+    correct: int = 0  # ... and it equals the reference exactly
+    refused: int = 0  # a 4xx ServiceError: the backend declined the instruction
+    failed: int = 0  # any other ServiceError (5xx): no answer at all
+
+    @property
+    def precision(self) -> float | None:
+        """Exactly right / returned; None when nothing was returned."""
+        return self.correct / self.returned if self.returned else None
+
+    @property
+    def refusal_rate(self) -> float:
+        return self.refused / self.n if self.n else 0.0
+
+    def add(self, *, returned: bool, correct: bool, refused: bool) -> None:
+        self.n += 1
+        self.returned += returned
+        self.correct += returned and correct
+        self.refused += refused
+        self.failed += not returned and not refused
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"precision": self.precision, "returned": self.returned, "refused": self.refused,
+                "refusal_rate": self.refusal_rate, "failed": self.failed}
+
+
+def is_refusal(exc: ServiceError) -> bool:
+    """A 4xx: the backend read the request and declined it (a 5xx is a failure, not a refusal)."""
+    return 400 <= exc.status < 500
+
+
+@dataclass
 class Evaluation:
     backend: str
     model: str
@@ -68,10 +109,19 @@ class Evaluation:
     confusion: Counter = field(default_factory=Counter)  # (reference type, plan-shape type) -> n
     latencies_ms: list[float] = field(default_factory=list)
     errors: Counter = field(default_factory=Counter)
+    precision: Precision = field(default_factory=Precision)
+    precision_per_type: dict[str, Precision] = field(default_factory=dict)
+
+    def count(self, group: str, *, returned: bool, correct: bool, refused: bool) -> None:
+        for counts in (self.precision, self.precision_per_type.setdefault(group, Precision())):
+            counts.add(returned=returned, correct=correct, refused=refused)
 
     def as_dict(self) -> dict[str, Any]:
         lat = self.latencies_ms
         out = self.report.as_dict()
+        for name, per in out["per_type"].items():
+            per.update(self.precision_per_type.get(name, Precision()).as_dict())
+        out.update(self.precision.as_dict())
         out.update(
             backend=self.backend,
             model=self.model,
@@ -104,13 +154,16 @@ async def evaluate(
         group = record_type(record)
         request = request_for(record, with_steps=with_steps, backend=chosen.name, perturbation=perturbation, seed=i)
         start = time.perf_counter()
+        refused = False
         try:
             pred = (await service.plan(request)).plan
         except ServiceError as exc:
             pred = None
+            refused = is_refusal(exc)
             result.errors[exc.code] += 1
         result.latencies_ms.append((time.perf_counter() - start) * 1000)
-        result.report.add(group, pred, ref)
+        correct = result.report.add(group, pred, ref)
+        result.count(group, returned=pred is not None, correct=correct, refused=refused)
         result.confusion[(group, plan_task_type(pred) if pred else "error")] += 1
         if progress is not None:
             progress(i + 1, len(records))

@@ -1,0 +1,180 @@
+"""The hand-written planner sets (data/planner/handwritten_dev.jsonl, handwritten_test.jsonl): frozen,
+valid, and phrased in a way the training generator does not produce.
+
+Overlap measure (data/planner/README.md): an instruction is lower-cased and split into words
+(letters, digits, apostrophes); every surface form of an ontology type (robogpt_planner.type_names,
+with its plural) becomes the slot `X`, and counts (two ... five, 2 ... 5, both) become `N`. Its
+*template share* is the fraction of its slotted word 5-grams (the whole slotted text when shorter)
+that occur in a sample of the generator's output slotted the same way, every template family
+(`templates.GENERATORS`) with its noisy rewrites, drawn by `build.templated_examples`. No
+instruction may have a share above 1/2 ("mostly the generator's phrasing"), and none may equal a
+generated instruction once slotted.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import random
+import re
+import statistics
+from collections import Counter
+from functools import cache
+from pathlib import Path
+
+import pytest
+from robogpt_planner.plan_validator import validate
+from robogpt_planner.training.dataset import build, templates
+from robogpt_planner.training.dataset.goal_wording import plural
+from robogpt_planner.type_names import names
+from robogpt_shared.contracts.plan import PlanStep
+from robogpt_shared.ontology import load_ontology
+from robogpt_shared.plan import read_jsonl
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "data/planner"
+NEW = ("quantity", "hidden", "prefix", "compound", "long")  # the categories beyond ALFRED
+SEVEN = ("pick_and_place_simple", "pick_two_obj_and_place", "look_at_obj_in_light",
+         "pick_clean_then_place_in_recep", "pick_heat_then_place_in_recep", "pick_cool_then_place_in_recep",
+         "pick_and_place_with_movable_recep")
+# frozen 2026-12-18 (data/planner/README.md): sha256 of the file and records per category
+FROZEN = {
+    "handwritten_dev.jsonl": (
+        "dd07a679a109c35983a8c12d8302d6256e6afcb4b859e057962bb27489a462f9",
+        dict.fromkeys(NEW, 20) | dict.fromkeys(SEVEN, 15),
+    ),
+    "handwritten_test.jsonl": (
+        "f3ebef069ecf6952ac94792f1e8a193023c5f39438ab8ffd412b3c77321e676b",
+        dict.fromkeys(NEW, 10) | dict.fromkeys(SEVEN, 8),
+    ),
+}
+FIELDS = {"id", "category", "instruction", "prefix", "plan", "notes"}
+GRAM = 5
+MAX_SHARE = 0.5
+SAMPLE_PER_FAMILY = 1000  # the generator's families at ~0.8 ms an example: a few seconds in all
+COUNTS = {"two", "three", "four", "five", "2", "3", "4", "5", "both"}
+
+
+def load(name: str) -> list[dict]:
+    lines = (DATA / name).read_text(encoding="utf-8").splitlines()
+    return [json.loads(line) for line in lines if line.strip()]
+
+
+SETS = {name: load(name) for name in FROZEN}
+ALL = [r for records in SETS.values() for r in records]
+
+
+def words(text: str) -> list[str]:
+    return re.findall(r"[a-z0-9']+", text.lower())
+
+
+@cache
+def _forms() -> dict[str, list[tuple[str, ...]]]:
+    """Each type's surface forms and their plurals as word tuples, by first word, longest first."""
+    forms = {tuple(words(form)) for t in load_ontology().objects for n in names(t) for form in (n, plural(n))}
+    by_first: dict[str, list[tuple[str, ...]]] = {}
+    for f in sorted(forms, key=len, reverse=True):
+        by_first.setdefault(f[0], []).append(f)
+    return by_first
+
+
+def slotted(text: str) -> tuple[str, ...]:
+    toks, out, i = words(text), [], 0
+    while i < len(toks):
+        for form in _forms().get(toks[i], ()):
+            if tuple(toks[i:i + len(form)]) == form:
+                out.append("X")
+                i += len(form)
+                break
+        else:
+            out.append("N" if toks[i] in COUNTS else toks[i])
+            i += 1
+    return tuple(out)
+
+
+def grams(toks: tuple[str, ...], n: int) -> set[tuple[str, ...]]:
+    return {toks[i:i + n] for i in range(len(toks) - n + 1)}
+
+
+@pytest.fixture(scope="module")
+def generated() -> list[str]:
+    rng = random.Random(0)
+    counts = dict.fromkeys(templates.CATEGORIES, SAMPLE_PER_FAMILY)
+    rows = [row for row, _ in build.templated_examples(counts, rng, [])]
+    assert Counter(r["category"] for r in rows) == counts  # every template family is in the sample
+    return [r["instruction"] for r in rows]
+
+
+def test_files_are_frozen():
+    readme = (DATA / "README.md").read_text(encoding="utf-8")
+    for name, (sha, _) in FROZEN.items():
+        digest = hashlib.sha256((DATA / name).read_bytes()).hexdigest()
+        assert digest == sha, f"{name} changed: the set is frozen"
+        assert sha in readme, f"data/planner/README.md does not record the sha256 of {name}"
+
+
+@pytest.mark.parametrize("name", list(FROZEN))
+def test_records_and_counts(name):
+    records = SETS[name]
+    split = "dev" if name.endswith("dev.jsonl") else "test"
+    for r in records:
+        assert {"id", "category", "instruction", "plan"} <= set(r) <= FIELDS, r.get("id")
+        assert r["id"].startswith(f"hw-{split}-") and r["instruction"].strip()
+        assert r.get("prefix", "x").strip()
+    assert len({r["id"] for r in records}) == len(records)
+    assert Counter(r["category"] for r in records) == FROZEN[name][1]
+    # environment statements come in the prefix field too, not only inside the instruction
+    assert sum(1 for r in records if "prefix" in r) >= (10 if split == "dev" else 5)
+
+
+def test_instructions_are_distinct_from_each_other_and_the_old_dev_set():
+    old = {" ".join(words(r["instruction"])) for r in read_jsonl(DATA / "generalization_dev.jsonl")}
+    mine = [" ".join(words(r["instruction"])) for r in ALL]
+    assert len(set(mine)) == len(mine)
+    assert not set(mine) & old
+
+
+@pytest.mark.parametrize("record", ALL, ids=[r["id"] for r in ALL])
+def test_every_plan_validates(record):
+    plan = [PlanStep.model_validate(s) for s in record["plan"]]
+    assert [s.model_dump(mode="json") for s in plan] == record["plan"]  # ontology spelling already
+    assert validate(plan) is None, validate(plan)
+    if record["category"] == "long":
+        assert len(plan) >= 25
+
+
+def test_no_template_family_produces_their_phrasing(generated):
+    index = {n: set() for n in range(1, GRAM + 1)}
+    whole = set()
+    for text in generated:
+        s = slotted(text)
+        whole.add(s)
+        for n in index:
+            index[n] |= grams(s, n)
+    shares = {}
+    for r in ALL:
+        s = slotted(r["instruction"])
+        assert s not in whole, f"{r['id']}: the generator writes {r['instruction']!r} (slots aside)"
+        n = min(GRAM, len(s))
+        mine = grams(s, n)
+        shares[r["id"]] = len(mine & index[n]) / len(mine)
+    worst = max(shares, key=shares.get)
+    assert shares[worst] <= MAX_SHARE, f"{worst}: {shares[worst]:.2f} of its slotted 5-grams are generated"
+    assert statistics.fmean(shares.values()) < 0.25
+
+
+def test_none_are_training_data(generated):
+    """No instruction (lower case, punctuation aside) is a training instruction: ALFRED train (the
+    dataset's ALFRED and robust rows come from it), the templated sample, the committed held-out
+    multigoal set, and the built dataset when it is there (data/planning/build/planning.jsonl)."""
+    def norm(text: str) -> str:
+        return " ".join(words(text))
+
+    seen = {norm(r["instruction"]) for r in read_jsonl(ROOT / "data/alfred/alfred_train.jsonl.zst")}
+    seen |= {norm(t) for t in generated}
+    seen |= {norm(r["instruction"]) for r in read_jsonl(DATA / "heldout_multigoal.jsonl.zst")}
+    built = ROOT / "data/planning/build/planning.jsonl"
+    if built.exists():
+        seen |= {norm(r["instruction"]) for r in read_jsonl(built)}
+    clash = [r["id"] for r in ALL if norm(r["instruction"]) in seen]
+    assert not clash
