@@ -110,3 +110,76 @@ def test_api_serves_the_tiny_model(tiny_model):
         assert [f"{s['action']} {s['object']}" for s in r.json()["plan"]] == [s.text for s in plan]
     finally:
         c.__exit__(None, None, None)
+
+
+@pytest.fixture(scope="session")
+def tiny_chat(tmp_path_factory):
+    pytest.importorskip("torch").set_num_threads(1)
+    return tiny_lm.build(tmp_path_factory.mktemp("tiny-chat"), chat=True)
+
+
+def _outcome(result):
+    """What a client sees of one result: the plan and subgoals, or the error's code and message."""
+    if isinstance(result, Exception):
+        return ("error", result.code, result.message)
+    return (result.steps, result.subgoals)
+
+
+@pytest.mark.parametrize("arch", ["gpt2", "llama"])
+async def test_a_batch_is_one_generate_call_and_answers_what_one_by_one_answers(arch, tiny_model, tiny_llama):
+    hf = backend(tiny_model if arch == "gpt2" else tiny_llama)
+    await hf.warmup()
+    short = {"max_new_tokens": 160}
+    requests = [PlanRequest(instruction=i, options=short) for i in tiny_lm.MEMORISED]
+    requests += [PlanRequest(instruction="Wxyz qq", options=short),  # a shorter prompt: left padding
+                 PlanRequest(instruction=next(iter(tiny_lm.MEMORISED)), steps=["Go to the fridge."], options=short),
+                 PlanRequest(instruction=next(iter(tiny_lm.MEMORISED)), options={"max_new_tokens": 12})]
+    one_by_one = []
+    for r in requests:
+        try:
+            one_by_one.append(await hf.plan(r))
+        except (InvalidModelOutput, UnplannableInstruction) as exc:
+            one_by_one.append(exc)
+    calls = []
+    generate = hf._generate
+    hf._generate = lambda prompts, *a: calls.append(len(prompts)) or generate(prompts, *a)
+    batch = await hf.plan_batch(requests)
+    assert calls == [4, 1]  # one padded call per group of options
+    assert [_outcome(b) for b in batch] == [_outcome(o) for o in one_by_one]
+    assert [b.steps for b in batch[:2]] == list(tiny_lm.MEMORISED.values())
+
+
+async def test_not_ready_batch_is_one_error_per_item(tmp_path):
+    hf = backend(tmp_path / "nope")
+    results = await hf.plan_batch([PlanRequest(instruction="Put a washed apple in the fridge.")] * 2)
+    assert [type(r) for r in results] == [BackendUnavailable, BackendUnavailable]
+
+
+async def test_chat_template_is_how_an_instruct_model_is_asked(tiny_chat):
+    from robogpt_planner.backends.hf import prompt_ids, target_ids
+
+    hf = backend(tiny_chat)
+    await hf.warmup()
+    tok = hf._tokenizer
+    instruction, plan = next(iter(tiny_lm.MEMORISED.items()))
+    request = PlanRequest(instruction=instruction, options={"max_new_tokens": 160})
+    asked = []
+    generate = hf._generate
+    hf._generate = lambda prompts, *a: asked.extend(prompts) or generate(prompts, *a)
+    assert (await hf.plan(request)).steps == plan
+    text = tok.decode(asked[0])
+    assert text.startswith("<|user|>\n### Instruction:\n" + instruction) and text.endswith("<eos>\n<|assistant|>\n")
+    assert asked[0] == prompt_ids(tok, request)
+    # what training teaches after that prompt: the subgoal lines, then the template's end of turn
+    assert tok.decode(target_ids(tok, request, plan)).endswith("<eos>\n")
+    assert tok.decode(target_ids(tok, request, plan)).startswith("find a apple\n")
+
+
+async def test_without_a_chat_template_the_prompt_is_the_plain_text(tiny_model):
+    from robogpt_planner.backends.hf import prompt_ids
+    from robogpt_planner.prompt import text_prompt
+
+    hf = backend(tiny_model)
+    await hf.warmup()
+    request = PlanRequest(instruction="Put a washed apple in the fridge.")
+    assert hf._tokenizer.decode(prompt_ids(hf._tokenizer, request)) == text_prompt(request)

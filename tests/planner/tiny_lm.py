@@ -15,10 +15,16 @@ MEMORISED = {
     "Look at the book under the desk lamp.": expand(Goal(TaskType.LOOK_AT_OBJ_IN_LIGHT, "Book", toggle="DeskLamp")),
 }
 EOS = "<eos>"
+# an instruct model's template, in miniature: role markers, the end of a turn is the EOS token
+CHAT_TEMPLATE = ("{% for m in messages %}<|{{ m['role'] }}|>\n{{ m['content'] }}<eos>\n{% endfor %}"
+                 "{% if add_generation_prompt %}<|assistant|>\n{% endif %}")
+CHAT_MARKERS = ["<|user|>", "<|assistant|>"]
 
 
-def build(path: Path, steps: int = 300, arch: str = "gpt2") -> Path:
-    """`arch`: "gpt2" or "llama" (the architecture of a Llama-7B RoboPlanner fine-tune, 2 tiny layers)."""
+def build(path: Path, steps: int = 300, arch: str = "gpt2", chat: bool = False) -> Path:
+    """`arch`: "gpt2" or "llama" (the architecture of a Llama-7B RoboPlanner fine-tune, 2 tiny layers).
+    `chat`: the tokenizer has CHAT_TEMPLATE, and the model learns the plans in the sequences the hf
+    backend and LoRA training make with it (backends.hf.prompt_ids + target_ids)."""
     import torch
     from tokenizers import Tokenizer, decoders, models, pre_tokenizers, trainers
     from transformers import (
@@ -34,9 +40,11 @@ def build(path: Path, steps: int = 300, arch: str = "gpt2") -> Path:
     bpe = Tokenizer(models.BPE())
     bpe.pre_tokenizer = pre_tokenizers.ByteLevel(add_prefix_space=False)
     bpe.decoder = decoders.ByteLevel()
-    bpe.train_from_iterator(texts, trainers.BpeTrainer(vocab_size=400, special_tokens=[EOS, "<pad>"],
+    special = [EOS, "<pad>", *(CHAT_MARKERS if chat else [])]
+    bpe.train_from_iterator(texts, trainers.BpeTrainer(vocab_size=400, special_tokens=special,
                                                        initial_alphabet=pre_tokenizers.ByteLevel.alphabet()))
-    tokenizer = PreTrainedTokenizerFast(tokenizer_object=bpe, eos_token=EOS, pad_token="<pad>")
+    tokenizer = PreTrainedTokenizerFast(tokenizer_object=bpe, eos_token=EOS, pad_token="<pad>",
+                                        chat_template=CHAT_TEMPLATE if chat else None)
     ids = {"eos_token_id": tokenizer.eos_token_id, "bos_token_id": tokenizer.eos_token_id}
     if arch == "llama":
         model = LlamaForCausalLM(LlamaConfig(vocab_size=len(tokenizer), hidden_size=64, intermediate_size=128,
@@ -45,7 +53,13 @@ def build(path: Path, steps: int = 300, arch: str = "gpt2") -> Path:
     else:
         model = GPT2LMHeadModel(GPT2Config(vocab_size=len(tokenizer), n_positions=256, n_embd=64, n_layer=2,
                                            n_head=2, **ids))
-    batch = [tokenizer(t + EOS, return_tensors="pt")["input_ids"][0] for t in texts]
+    if chat:
+        from robogpt_planner.backends.hf import prompt_ids, target_ids
+
+        requests = [(PlanRequest(instruction=i), p) for i, p in MEMORISED.items()]
+        batch = [torch.tensor(prompt_ids(tokenizer, r) + target_ids(tokenizer, r, p)) for r, p in requests]
+    else:
+        batch = [tokenizer(t + EOS, return_tensors="pt")["input_ids"][0] for t in texts]
     optimizer = torch.optim.Adam(model.parameters(), lr=3e-3)
     model.train()
     for _ in range(steps):

@@ -20,18 +20,27 @@ def planner(
     data: Annotated[Path, typer.Option(help="built dataset (robogpt data build)")] = Path(
         "data/planning/build/planning.jsonl"),
     cache: Annotated[Path, typer.Option(help="MiniLM state cache")] = Path("data/planning/build/states"),
-    out: Annotated[Path, typer.Option(help="where the weights go")] = Path(
-        "services/planner/robogpt_planner/weights"),
-    work: Annotated[Path, typer.Option(help="checkpoints (resumable)")] = Path("data/planning/build/train"),
+    out: Annotated[Path | None, typer.Option(
+        help="where the weights go: for robo the package's weights/ by default; for --lora required, a folder "
+             "of your own (adapter + checkpoints/)")] = None,
+    work: Annotated[Path, typer.Option(help="robo checkpoints (resumable)")] = Path("data/planning/build/train"),
     seed: Annotated[int, typer.Option()] = 0,
-    epochs: Annotated[int, typer.Option()] = 4,
-    batch_size: Annotated[int, typer.Option()] = 64,
-    lr: Annotated[float, typer.Option()] = 2e-3,
-    threads: Annotated[int, typer.Option(help="torch threads (1 is fastest on a shared 2-core box)")] = 1,
-    max_steps: Annotated[int, typer.Option(help="stop after this many steps (0 = all epochs)")] = 0,
-    resume: Annotated[bool, typer.Option(help="continue from the checkpoint in --work")] = True,
-    lora: Annotated[bool, typer.Option(help="LoRA-tune an HF causal LM instead (plan as text)")] = False,
+    epochs: Annotated[int | None, typer.Option(help="epochs (default 4; --lora: 1)")] = None,
+    batch_size: Annotated[int | None, typer.Option(help="examples per step (default 64; --lora: 8 per device)")] = None,
+    lr: Annotated[float | None, typer.Option(help="peak learning rate (default 2e-3; --lora: 2e-4)")] = None,
+    threads: Annotated[int, typer.Option(help="torch threads on CPU (1 is fastest on a shared 2-core box)")] = 1,
+    max_steps: Annotated[int, typer.Option(help="stop after this many (optimizer) steps (0 = all epochs)")] = 0,
+    resume: Annotated[bool, typer.Option(
+        help="continue from the last checkpoint (in --work; --lora: in OUT/checkpoints)")] = True,
+    lora: Annotated[bool, typer.Option(help="LoRA-tune an HF causal LM instead (plan as text; the hf backend)")] = False,
     hf_model: Annotated[str, typer.Option(help="with --lora: a local HF causal LM folder")] = "",
+    grad_accum: Annotated[int | None, typer.Option(help="--lora: micro-batches per optimizer step (default 4)")] = None,
+    schedule: Annotated[str | None, typer.Option(
+        help="--lora: cosine (default), linear or constant after warm-up")] = None,
+    warmup: Annotated[float | None, typer.Option(help="--lora: share of the steps warming up (default 0.03)")] = None,
+    device: Annotated[str | None, typer.Option(help="--lora: auto (default: cuda when there is a GPU), cpu or cuda")] = None,
+    dtype: Annotated[str | None, typer.Option(
+        help="--lora: auto (default: bfloat16 on a GPU that has it, float32 on CPU), float32, bfloat16 or float16")] = None,
     readers: Annotated[bool, typer.Option(help="also fine-tune the goal + steps slot reader (2 MiniLM layers; no measured gain)")] = False,
     goal_reader: Annotated[bool, typer.Option(help="also fine-tune a goal-only reader (6 layers; no measured gain)")] = False,
     reader_epochs: Annotated[int, typer.Option(help="epochs of the goal-only reader")] = 3,
@@ -54,15 +63,19 @@ def planner(
             if not console.is_terminal and (step % 100 == 0 or step == total):  # logs: a line per 100 steps
                 console.print(f"step {step}/{total} loss {loss:.4f}")
 
+        lora_only = {"grad_accum": grad_accum, "schedule": schedule, "warmup": warmup, "device": device,
+                     "dtype": dtype}
         if lora:
-            from robogpt_planner.training.lora import LoraConfig, train_lora
-
-            if not hf_model:
-                raise typer.BadParameter("--lora needs --hf-model", param_hint="--hf-model")
-            result = train_lora(data, hf_model, out, LoraConfig(seed=seed, epochs=epochs, lr=lr,
-                                max_steps=max_steps or None, threads=threads), progress=tick)
-            console.print(f"LoRA adapter: {result}")
+            _train_lora(data, out, hf_model, resume=resume, progress=tick, log=console.print,
+                        options=lora_only | {"seed": seed, "epochs": epochs, "batch_size": batch_size, "lr": lr,
+                                             "threads": threads, "max_steps": max_steps or None})
             return
+        if given := ["--" + name.replace("_", "-") for name, value in lora_only.items() if value is not None]:
+            raise typer.BadParameter(f"{', '.join(given)}: only with --lora", param_hint=given[0])
+        out = Path("services/planner/robogpt_planner/weights") if out is None else out
+        epochs = 4 if epochs is None else epochs
+        batch_size = 64 if batch_size is None else batch_size
+        lr = 2e-3 if lr is None else lr
         from robogpt_planner.training.train import TrainConfig, train
 
         cfg = TrainConfig(seed=seed, epochs=epochs, batch_size=batch_size, lr=lr, threads=threads,
@@ -81,3 +94,23 @@ def planner(
                               resume=resume, log=console.print, progress=tick)
         for kind, info in infos.items():
             console.print(f"{kind} reader: {info['steps']} steps in {info['train_seconds_this_run']:.0f} s")
+
+
+
+def _train_lora(data: Path, out: Path | None, hf_model: str, *, resume: bool, options: dict, progress, log) -> None:
+    """`options`: LoraConfig fields, None where the user gave none (LoraConfig's default then)."""
+    from robogpt_planner.training.lora import LoraConfig, check_out_dir, train_lora
+
+    if not hf_model:
+        raise typer.BadParameter("--lora needs --hf-model", param_hint="--hf-model")
+    if out is None:
+        raise typer.BadParameter("--lora needs --out, a folder of your own for the adapter", param_hint="--out")
+    try:
+        check_out_dir(out)
+        cfg = LoraConfig(**{k: v for k, v in options.items() if v is not None or k == "max_steps"})
+        result = train_lora(data, hf_model, out, cfg, progress=progress, resume=resume)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from exc
+    log(f"LoRA adapter in {out}: {result['steps']} steps (resumed from {result['resumed_from']}), "
+        f"loss {result['final_loss']:.4f}, {result['examples']} examples ({result['too_long']} too long); "
+        f"serve it with PLANNER_HF_MODEL_PATH={hf_model} PLANNER_HF_ADAPTER_PATH={out}")
