@@ -15,6 +15,20 @@ WORKDIR /app
 RUN --mount=type=secret,id=pip_ca \
     if [ -s /run/secrets/pip_ca ]; then export PIP_CERT=/run/secrets/pip_ca; fi; \
     pip install ${TORCH_PIP_ARGS} torch==2.13.0
+# The dependencies first, from the pyproject files alone: a code change rebuilds only the layers
+# below, not this one (scripts/compose/requirements.py reads the files; robogpt-* are left out).
+ARG PACKAGES="./shared ./services/planner[ml] ./services/perception ./services/replan ./services/simulator ./services/orchestrator ./cli"
+COPY scripts/compose/requirements.py /tmp/requirements.py
+COPY shared/pyproject.toml shared/
+COPY services/planner/pyproject.toml services/planner/
+COPY services/perception/pyproject.toml services/perception/
+COPY services/replan/pyproject.toml services/replan/
+COPY services/simulator/pyproject.toml services/simulator/
+COPY services/orchestrator/pyproject.toml services/orchestrator/
+COPY cli/pyproject.toml cli/
+RUN --mount=type=secret,id=pip_ca \
+    if [ -s /run/secrets/pip_ca ]; then export PIP_CERT=/run/secrets/pip_ca; fi; \
+    python /tmp/requirements.py ${PACKAGES} > /tmp/requirements.txt && pip install -r /tmp/requirements.txt
 COPY shared/ shared/
 COPY services/ services/
 COPY data/ data/
@@ -22,8 +36,7 @@ COPY cli/ cli/
 # Non-editable installs: package data and weights travel in the wheels; the ALFRED files are /app/data.
 RUN --mount=type=secret,id=pip_ca \
     if [ -s /run/secrets/pip_ca ]; then export PIP_CERT=/run/secrets/pip_ca; fi; \
-    pip install ./shared "./services/planner[ml]" ./services/perception ./services/replan \
-        ./services/simulator ./services/orchestrator ./cli
+    pip install --no-deps ${PACKAGES} && pip check
 RUN useradd --create-home robogpt
 USER robogpt
 

@@ -76,6 +76,7 @@ services:
       ROBOGPT_INTERNAL_TOKEN: ${ROBOGPT_INTERNAL_TOKEN:-}  # the stack's shared secret; empty: none
       ORCHESTRATOR_HOST: 0.0.0.0
       ORCHESTRATOR_PORT: "8000"
+      ORCHESTRATOR_API_TOKEN: ${ORCHESTRATOR_API_TOKEN:-}  # the public API's token; empty: none
       ORCHESTRATOR_REDIS_URL: redis://redis:6379/0
       ORCHESTRATOR_PLANNER_URL: http://planner:8001
       ORCHESTRATOR_PERCEPTION_URL: http://perception:8002

@@ -1,7 +1,8 @@
 """scripts/compose-test's checks against a running stack (ROBOGPT_URL, the orchestrator).
 
   episode.py                      a real valid_seen episode through POST /episodes, to success
-  episode.py --restart-midway CMD five of them, with CMD (`compose restart worker`) run while one runs
+  episode.py --restart-midway KILL START  five of them, the worker killed (KILL) while one runs and
+                                  started again (START): all succeed, and those cut off ran again
   episode.py --consumers N        N live consumers in the Redis group `workers` (ENGINE, PROJECT)
 """
 
@@ -61,23 +62,42 @@ def run_episode(timeout: float) -> None:
         f"{time.monotonic() - t0:.1f} s")
 
 
-def restart_midway(restart: str, timeout: float, n: int = 5) -> None:
-    """n episodes queued for one worker (an episode takes about a second: n of them keep it busy
-    while `restart` starts), `restart` run once one of them is past its first steps, then all n
-    must succeed."""
-    t0 = time.monotonic()
+def _run(cmd: str) -> None:
+    subprocess.run(shlex.split(cmd), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def restart_midway(kill: str, start: str, timeout: float, n: int = 5, tries: int = 3) -> None:
+    """The worker restarted midway, as `compose restart -t 0 worker` does it, in its two halves:
+    n episodes queued for one worker, `kill` run once one of them is past its first steps, then the
+    episodes still running are noted (nothing runs them while the worker is down: they are cut off
+    midway), then `start`. All n must succeed, and each one cut off must have run again (its attempt,
+    the worker's fencing token, went up). An episode takes about two seconds, so the kill may come
+    after the last step: then the exercise is repeated, up to `tries` times."""
     with client() as robo:
-        eids = [create(robo) for _ in range(n)]
-        while not any((got := robo.episodes.get(e)).status is EpisodeStatus.RUNNING and got.steps_taken >= 2
-                      for e in eids):
-            if time.monotonic() - t0 > timeout:
-                raise SystemExit("no episode started running")
-            time.sleep(0.1)
-        say(f"{got.episode_id} running at step {got.steps_taken}: {restart}")
-        subprocess.run(shlex.split(restart), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        restarted = time.monotonic()
-        wait_all(robo, eids, t0, timeout)
-    say(f"all {n} episodes succeeded, {time.monotonic() - restarted:.1f} s after the restart")
+        for _ in range(tries):
+            t0 = time.monotonic()
+            eids = [create(robo) for _ in range(n)]
+            while not any((got := robo.episodes.get(e)).status is EpisodeStatus.RUNNING and got.steps_taken >= 2
+                          for e in eids):
+                if time.monotonic() - t0 > timeout:
+                    raise SystemExit("no episode started running")
+                time.sleep(0.1)
+            _run(kill)
+            cut = {e: got.steps_taken for e in eids if (got := robo.episodes.get(e)).status is EpisodeStatus.RUNNING}
+            _run(start)
+            restarted = time.monotonic()
+            wait_all(robo, eids, t0, timeout)
+            if cut:
+                break
+            say("the kill came after the episode's last step: again")
+        else:
+            raise SystemExit(f"no episode was running when the worker was killed, in {tries} tries")
+        for eid, step in cut.items():
+            attempts = [e.data.get("attempt") for e in robo.episodes.follow(eid) if e.status is EpisodeStatus.RUNNING]
+            if max(attempts, default=0) < 2:
+                raise SystemExit(f"episode {eid}, cut off at step {step}, was not run again: attempts {attempts}")
+    say(f"all {n} episodes succeeded, {time.monotonic() - restarted:.1f} s after the restart; cut off midway "
+        f"and run again: {', '.join(f'{e} (at step {k})' for e, k in cut.items())}")
 
 
 def consumers(want: int, timeout: float) -> None:
@@ -109,14 +129,14 @@ def consumers(want: int, timeout: float) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--restart-midway", metavar="CMD")
+    ap.add_argument("--restart-midway", nargs=2, metavar=("KILL", "START"))
     ap.add_argument("--consumers", type=int)
     ap.add_argument("--timeout", type=float, default=300)
     args = ap.parse_args()
     if args.consumers:
         consumers(args.consumers, args.timeout)
     elif args.restart_midway:
-        restart_midway(args.restart_midway, args.timeout)
+        restart_midway(*args.restart_midway, args.timeout)
     else:
         run_episode(args.timeout)
 

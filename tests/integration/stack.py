@@ -6,7 +6,7 @@ import json
 import os
 import subprocess
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
@@ -19,6 +19,7 @@ class Stack:
     orchestrator: str
     urls: dict[str, str]
     home: Path | None  # None: a stack we did not start
+    headers: dict[str, str] = field(default_factory=dict)  # the public API's token, when it has one
 
     def run_cli(self, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
         if self.home is None:
@@ -28,7 +29,10 @@ class Stack:
 
 def run_cli(home: Path, *args: str, timeout: float = 120, env: dict | None = None) -> subprocess.CompletedProcess:
     full_env = {**os.environ, "ROBOGPT_HOME": str(home)}
-    full_env.pop("REDIS_URL", None)  # the embedded Redis, unless a test passes one
+    # a stack of its own: the embedded Redis and its own tokens, not those of a stack under test
+    # (scripts/compose-test exports ORCHESTRATOR_API_TOKEN and ROBOGPT_INTERNAL_TOKEN), unless a test passes them
+    for key in ("REDIS_URL", "ORCHESTRATOR_API_TOKEN", "ROBOGPT_INTERNAL_TOKEN"):
+        full_env.pop(key, None)
     full_env.update(env or {})
     return subprocess.run([*ROBOGPT, *args], capture_output=True, text=True, timeout=timeout, env=full_env)
 

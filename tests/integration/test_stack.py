@@ -41,7 +41,7 @@ def test_every_service_is_live_ready_and_exports_metrics(stack: Stack):
 def test_episode_roundtrip_with_idempotency_and_request_id(stack: Stack):
     key = uuid.uuid4().hex
     body = {"instruction": "Put the soap bottle in the cabinet under the sink.", "task": TASK}
-    with httpx.Client(base_url=stack.orchestrator, timeout=10) as http:
+    with httpx.Client(base_url=stack.orchestrator, timeout=10, headers=stack.headers) as http:
         first = http.post("/episodes", json=body, headers={"Idempotency-Key": key, "X-Request-ID": "it-1"})
         second = http.post("/episodes", json=body, headers={"Idempotency-Key": key})
         assert first.status_code == 202 and second.status_code == 200
@@ -65,6 +65,7 @@ def test_episode_roundtrip_with_idempotency_and_request_id(stack: Stack):
     ],
 )
 def test_bad_input_gets_the_envelope(stack: Stack, method, path, kwargs, status, code):
+    kwargs = {**kwargs, "headers": {**stack.headers, **kwargs.get("headers", {})}}
     r = httpx.request(method, f"{stack.orchestrator}{path}", timeout=30, **kwargs)
     assert r.status_code == status
     err = r.json()["error"]
@@ -106,7 +107,7 @@ def test_the_stacks_worker_runs_a_real_episode_to_the_end(stack: Stack):
     import time
 
     body = {"instruction": "Put the soap bottle in the cabinet under the sink.", "task": REAL_TASK}
-    with httpx.Client(base_url=stack.orchestrator, timeout=30) as http:
+    with httpx.Client(base_url=stack.orchestrator, timeout=30, headers=stack.headers) as http:
         eid = http.post("/episodes", json=body).json()["episode_id"]
         deadline = time.monotonic() + 300
         while (got := http.get(f"/episodes/{eid}").json())["status"] in ("queued", "running"):

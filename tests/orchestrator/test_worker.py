@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 import redis.asyncio as aioredis
 
-from robogpt_shared.contracts.episode import EpisodeState, EpisodeStatus
+from robogpt_shared.contracts.episode import EpisodeState, EpisodeStatus, StepRecord
+from robogpt_shared.kit.errors import Timeout, Unavailable, UpstreamError
 from robogpt_shared.contracts.orchestrator import AlfredTask, CreateEpisodeRequest
 from robogpt_shared.store import EpisodeStore
 from robogpt_orchestrator.queue import WORKER_GROUP, ensure_group, queue_key
@@ -211,3 +212,54 @@ async def test_event_streams_expire_and_the_queue_keeps_only_what_is_pending_or_
     assert await trim_queue(store.redis, prefix, keep_ms=0) == 1  # the acked one goes, the pending stays
     entries = await store.redis.xrange(queue_key(prefix))
     assert [e[1][b"episode_id"].decode() for e in entries] == [waiting.episode_id]
+
+
+class FlakyRunner(SlowRunner):
+    """Its first `flaky` starts meet a service that is briefly unavailable (`error`) at step 1."""
+
+    def __init__(self, flaky: int, error: Exception) -> None:
+        super().__init__(steps=3, delay=0)
+        self.flaky, self.error = flaky, error
+
+    async def run(self, state: EpisodeState, ctx):
+        if len(self.started) < self.flaky:
+            self.started.append(state.episode_id)
+            await ctx.record_step(StepRecord(index=0, action="MoveAhead", success=True))
+            raise self.error
+        return await super().run(state, ctx)
+
+
+async def test_a_briefly_unavailable_service_starts_the_episode_again(env):
+    store, service, _ = env
+    state, _ = await service.create(REQ, None)
+    runner = FlakyRunner(flaky=1, error=Unavailable("redis is unreachable; retry shortly"))
+    worker = Worker(store, runner, WorkerConfig(consumer="a", block_ms=50, transient_backoff_s=0.01))
+    assert await worker.run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.SUCCEEDED and final.attempt == 2 and final.failure is None
+    assert [r.index for r in await store.steps(state.episode_id)] == [0, 1, 2]  # the second attempt's, afresh
+    assert await pending(store) == 0 and worker.processed == 1
+
+
+@pytest.mark.parametrize("error", [Unavailable("perception unreachable"), Timeout("simulator timed out")],
+                         ids=["unavailable", "timeout"])
+async def test_a_service_that_stays_unavailable_fails_the_episode_after_the_retries(env, error):
+    store, service, _ = env
+    state, _ = await service.create(REQ, None)
+    runner = FlakyRunner(flaky=10, error=error)
+    worker = Worker(store, runner, WorkerConfig(consumer="a", block_ms=50, transient_retries=2,
+                                                transient_backoff_s=0.01))
+    assert await worker.run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.FAILED and final.attempt == 3 and len(runner.started) == 3
+    assert final.failure.code == error.code and final.failure.message == error.message
+    assert await pending(store) == 0
+
+
+async def test_a_service_error_that_is_not_transient_fails_at_once(env):
+    store, service, _ = env
+    state, _ = await service.create(REQ, None)
+    runner = FlakyRunner(flaky=10, error=UpstreamError("the planner answered outside its contract"))
+    assert await Worker(store, runner, WorkerConfig(consumer="a", block_ms=50)).run_once()
+    final = await store.get(state.episode_id)
+    assert final.status is EpisodeStatus.FAILED and final.attempt == 1 and final.failure.code == "upstream_error"

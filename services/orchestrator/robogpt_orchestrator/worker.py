@@ -27,7 +27,7 @@ from redis.exceptions import ConnectionError as RedisConnectionError
 from redis.exceptions import TimeoutError as RedisTimeoutError
 
 from robogpt_shared.contracts.episode import EpisodeFailure, EpisodeNotFound, EpisodeState, EpisodeStatus, StepRecord
-from robogpt_shared.kit.errors import ServiceError
+from robogpt_shared.kit.errors import ServiceError, Timeout, Unavailable
 from robogpt_shared.store import EpisodeStore
 from robogpt_orchestrator.events import publish
 from robogpt_orchestrator.queue import WORKER_GROUP, ensure_group, queue_key, trim_queue
@@ -87,7 +87,9 @@ class EpisodeRunner(Protocol):
 class WorkerConfig:
     """`claim_idle_ms`: an entry whose worker has not claimed it (heartbeat) for this long is taken
     over; `claim_every_s`: how often the background reclaimer looks, busy or not; `keep_ms`: how
-    long acknowledged queue entries are kept before they are trimmed."""
+    long acknowledged queue entries are kept before they are trimmed; `transient_retries`: how many
+    times an episode starts again (a new attempt, after `transient_backoff_s`, doubling) when a
+    service was briefly unavailable (503, 504, unreachable) before it fails with that error."""
 
     consumer: str = ""
     claim_idle_ms: int = 10_000
@@ -95,6 +97,8 @@ class WorkerConfig:
     block_ms: int = 1000
     claim_every_s: float = 2.0
     keep_ms: int = 3_600_000
+    transient_retries: int = 2
+    transient_backoff_s: float = 1.0
 
     def __post_init__(self) -> None:
         self.consumer = self.consumer or f"{socket.gethostname()}-{os.getpid()}"
@@ -163,7 +167,7 @@ class Worker:
         if not claimed:
             return None
         msg_id, fields = claimed[0]
-        log.info("reclaimed", extra={"fields": {"msg": msg_id.decode()}})
+        log.info("reclaimed", extra={"fields": {"entry": msg_id.decode()}})
         return msg_id.decode(), fields[b"episode_id"].decode()
 
     async def _read(self) -> tuple[str, str] | None:
@@ -192,6 +196,24 @@ class Worker:
         if state.status.finished:
             await self._ack(msg_id)  # finished before (a redelivery): counted once
             return
+        heartbeat = asyncio.create_task(self._heartbeat(msg_id))
+        try:
+            for retry in range(self.config.transient_retries + 1):
+                outcome = await self._attempt(episode_id, last=retry == self.config.transient_retries)
+                if outcome == "superseded":
+                    return  # the owning attempt acks
+                if outcome != "transient":
+                    break
+                await asyncio.sleep(self.config.transient_backoff_s * 2**retry)
+        finally:
+            heartbeat.cancel()
+        await self._ack(msg_id)
+        self.processed += 1
+
+    async def _attempt(self, episode_id: str, *, last: bool) -> str:
+        """One start of the episode, run to its end: "done" (finished, failed or cancelled, or not
+        runnable), "superseded", or "transient" when a service was briefly unavailable (a 503 or
+        504, or unreachable) and `last` is False: then the episode starts again, as a new attempt."""
 
         def start(s: EpisodeState) -> EpisodeState:
             if s.status.finished:
@@ -205,12 +227,10 @@ class Worker:
 
         state = await self.store.update(episode_id, start)
         if state.status is not EpisodeStatus.RUNNING:
-            await self._ack(msg_id)
-            return
+            return "done"
         await self.store.clear_steps(episode_id)  # a restart records afresh
         ctx = RunContext(self.store, self.redis, episode_id, state.attempt)
         await ctx.event("status", {"status": "running", "attempt": state.attempt, "worker": self.config.consumer})
-        heartbeat = asyncio.create_task(self._heartbeat(msg_id))
         try:
             final = await self.runner.run(state, ctx)
             final_status = final.status if final.status.finished else EpisodeStatus.FAILED
@@ -224,27 +244,34 @@ class Worker:
                                        done.metrics.model_dump(mode="json")})
         except Superseded:
             log.warning("superseded", extra={"fields": {"episode_id": episode_id}})
-            return  # the owning attempt acks
+            return "superseded"
         except Cancelled:
             await ctx.event("status", {"status": "cancelled"})
         except (RedisConnectionError, RedisTimeoutError):
             raise  # Redis went away: the entry stays pending and is reclaimed once it is back, never failed
+        except (Unavailable, Timeout) as exc:
+            if not last:
+                log.warning("a service was unavailable: the episode starts again",
+                            extra={"fields": {"episode_id": episode_id, "attempt": state.attempt, "code": exc.code,
+                                              "error": exc.message}})
+                return "transient"
+            await self._fail(ctx, episode_id, exc.code, exc.message)
         except Exception as exc:  # a runner bug or a downstream failure: the episode fails clearly
             code = exc.code if isinstance(exc, ServiceError) else "runner_error"
             message = exc.message if isinstance(exc, ServiceError) else f"{type(exc).__name__}: {exc}"
-            log.exception("episode failed", extra={"fields": {"episode_id": episode_id}})
+            await self._fail(ctx, episode_id, code, message)
+        return "done"
 
-            def fail(s: EpisodeState) -> EpisodeState:
-                s.status = EpisodeStatus.FAILED
-                s.failure = EpisodeFailure(code=code, message=message[:1000])
-                return s
+    async def _fail(self, ctx: RunContext, episode_id: str, code: str, message: str) -> None:
+        log.exception("episode failed", extra={"fields": {"episode_id": episode_id}})
 
-            try:
-                await ctx.update(fail)
-                await ctx.event("status", {"status": "failed", "failure": {"code": code, "message": message}})
-            except (Superseded, Cancelled):
-                pass
-        finally:
-            heartbeat.cancel()
-        await self._ack(msg_id)
-        self.processed += 1
+        def fail(s: EpisodeState) -> EpisodeState:
+            s.status = EpisodeStatus.FAILED
+            s.failure = EpisodeFailure(code=code, message=message[:1000])
+            return s
+
+        try:
+            await ctx.update(fail)
+            await ctx.event("status", {"status": "failed", "failure": {"code": code, "message": message}})
+        except (Superseded, Cancelled):
+            pass

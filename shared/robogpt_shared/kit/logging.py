@@ -26,8 +26,8 @@ class JsonFormatter(logging.Formatter):
             "request_id": request_id_var.get(),
         }
         extra = getattr(record, "fields", None)
-        if extra:
-            line.update(extra)
+        for key, value in (extra or {}).items():  # a field never hides the line's own keys
+            line[f"field_{key}" if key in line else key] = value
         if record.exc_info:
             line["exc"] = self.formatException(record.exc_info)
         return json.dumps(line, default=str)
