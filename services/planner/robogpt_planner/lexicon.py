@@ -76,6 +76,8 @@ ALIASES: dict[str, list[str]] = {
     "TowelHolder": ["towel holder", "towel rack", "towel bar"],
     "TVStand": ["tv stand", "entertainment center", "tv cabinet"],
     "Egg": ["egg"],
+    "LaundryHamper": ["laundry hamper", "hamper", "laundry basket"],
+    "CoffeeMachine": ["coffee machine", "coffee maker"],
     "Spoon": ["spoon"],
     "Ladle": ["ladle"],
     "Cart": ["cart", "rack"],
@@ -104,6 +106,8 @@ def _plural(term: str) -> list[str]:
         return [term, term[:-1] + "ies"]
     if term.endswith("fe"):
         return [term, term[:-2] + "ves"]
+    if term.endswith("o"):  # tomatoes, potatoes (and the plain -s form)
+        return [term, term + "es", term + "s"]
     return [term, term + "s"]
 
 

@@ -6,7 +6,10 @@ until then `is_ready()` is False (so /readyz is 503), and a request gets `Backen
 train them. Decoding is constrained (model/constrained_decode.py) and every plan passes the
 symbolic validator (plan_validator.py); an instruction that names no known object (typos
 allowed), that the model reads only as a pure guess, or whose best readings break a rule, gets
-`UnplannableInstruction` (422), never an invalid step.
+`UnplannableInstruction` (422), never an invalid step. Goal only, the instruction's structure
+(`model/structure.py`) replaces the decoder's reading where it says more than one plain ALFRED
+goal can (`_settled`); a decoded program naming an object the text never does is refused
+(422, `detail.reason` "unsupported_goal").
 """
 
 from __future__ import annotations
@@ -120,9 +123,10 @@ class RoboBackend:
 
         with self._lock:  # one forward pass at a time: torch threads are set per process
             try:
-                return self._model.predict(text, steps, fuse=fuse)
+                pred = self._model.predict(text, steps, fuse=fuse)
             except NoValidPlan as exc:
-                raise UnplannableInstruction(f"no valid plan for this instruction: {exc}") from exc
+                pred = exc
+        return _settled(text, steps, pred)
 
     def _checked(self, request: PlanRequest) -> tuple[str, list[str] | None, bool]:
         """The model's input (goal text, steps, fuse) of a request; 422 when it names no known object."""
@@ -148,8 +152,6 @@ class RoboBackend:
 
     async def plan_batch(self, requests: Sequence[PlanRequest]) -> list[BackendPlan | ServiceError]:
         """All requests' MiniLM passes batched (`RoboModel.predict_batch`); errors stay per item."""
-        from robogpt_planner.model.constrained_decode import NoValidPlan
-
         if self._model is None:
             raise BackendUnavailable(self.not_ready_reason() or "not ready")
         out: list[BackendPlan | ServiceError | None] = [None] * len(requests)
@@ -164,14 +166,49 @@ class RoboBackend:
             with self._lock:
                 return self._model.predict_batch([item for _, item in todo])
 
-        for (i, _), pred in zip(todo, await asyncio.to_thread(run), strict=True):
+        for (i, (text, steps, _)), pred in zip(todo, await asyncio.to_thread(run), strict=True):
             try:
-                if isinstance(pred, NoValidPlan):
-                    raise UnplannableInstruction(f"no valid plan for this instruction: {pred}")
-                out[i] = self._answer(pred)
+                out[i] = self._answer(_settled(text, steps, pred))
             except ServiceError as exc:
                 out[i] = exc
         return out
+
+
+def _structural(goals) -> bool:
+    """What one plain ALFRED goal cannot say: several different goals, three or more objects, a
+    closed container to open first, a stove / bathtub, an object already sliced."""
+    return len({(g.task_type, g.parent, g.toggle) for g in goals}) > 1 or any(
+        (g.count or 0) > 2 or g.container or g.heat_source != "Microwave" or g.basin != "SinkBasin"
+        or g.object.endswith("Sliced") for g in goals)
+
+
+def _settled(text: str, steps: list[str] | None, pred):
+    """The decoder's reading, or the structure's (`model/structure.py`) where the text's structure
+    says more than one plain ALFRED goal: several goals, a count, a container, an environment.
+    Goal only: with steps, the decoder reads them. Raises `UnplannableInstruction` when neither
+    gives a plan, or when the decoder's program names an object the text never does and the
+    structure has no reading (refuse rather than invent)."""
+    from robogpt_shared.plan import expand_all
+
+    from robogpt_planner.model.constrained_decode import NoValidPlan, alfred_like
+    from robogpt_planner.model.predictor import Prediction
+    from robogpt_planner.model.structure import named_types, read_structure
+
+    goals = None if steps else read_structure(text)
+    failed = isinstance(pred, NoValidPlan)
+    if goals is not None and (failed or _structural(goals) or not alfred_like(pred)):
+        return Prediction(goals, expand_all(goals), 0.0, getattr(pred, "seconds", 0.0))
+    if failed:
+        raise UnplannableInstruction(f"no valid plan for this instruction: {pred}",
+                                     detail={"reason": "no_valid_plan"})
+    if len(pred.goals) > 1 and not steps:
+        named = named_types(text)
+        unsupported = [g.object for g in pred.goals if g.object not in named]
+        if unsupported:
+            raise UnplannableInstruction(
+                "the plan would hold a goal the instruction does not ask for",
+                detail={"reason": "unsupported_goal", "objects": unsupported})
+    return pred
 
 
 def create(settings) -> RoboBackend:

@@ -1,0 +1,176 @@
+"""The structure reader (model/structure.py): each mechanism on sentences of its own (none from
+the hand-written sets), and the robo backend's use of it (refuse rather than invent)."""
+
+from __future__ import annotations
+
+import pytest
+from robogpt_shared.plan import Goal, TaskType, expand_all
+
+from robogpt_planner.model.structure import named_types, read_structure
+
+T = TaskType
+
+
+def one(text: str) -> list[Goal]:
+    goals = read_structure(text)
+    assert goals is not None, text
+    return goals
+
+
+def test_coordination_gives_each_entity_its_own_destination():
+    goals = one("The pillow goes on the bed and the watch in the safe.")
+    assert [(g.object, g.parent) for g in goals] == [("Pillow", "Bed"), ("Watch", "Safe")]
+    assert all(g.task_type is T.PICK_AND_PLACE_SIMPLE for g in goals)
+
+
+def test_a_list_waits_for_the_destination_that_follows_it():
+    goals = one("The spoon, the fork and the ladle all belong in the drawer, and the kettle on the stove.")
+    assert [(g.object, g.parent) for g in goals] == [
+        ("Spoon", "Drawer"), ("Fork", "Drawer"), ("Ladle", "Drawer"), ("Kettle", "StoveBurner")]
+
+
+def test_a_verbless_list_item_inherits_the_treatment_before_it():
+    goals = one("Rinse the mug, the cup and the bowl, then put all three on the counter.")
+    assert [(g.task_type, g.object, g.parent) for g in goals] == [
+        (T.PICK_CLEAN_THEN_PLACE, x, "CounterTop") for x in ("Mug", "Cup", "Bowl")]
+
+
+def test_anaphora_carries_the_object_to_the_next_segment():
+    (g,) = one("Grab a potato, microwave it, and then leave it on the counter.")
+    assert (g.task_type, g.object, g.parent) == (T.PICK_HEAT_THEN_PLACE, "Potato", "CounterTop")
+
+
+@pytest.mark.parametrize(("text", "count"), [
+    ("Carry three candles to the dresser.", 3),
+    ("Move both vases onto the shelf.", 2),
+    ("Put one remote on the sofa and then another one.", 2),
+    ("Set two spoons and then a third one in the drawer.", 3),
+])
+def test_quantity(text, count):
+    (g,) = one(text)
+    assert g.repeats == count
+
+
+def test_both_before_two_names_is_a_list_not_a_count():
+    goals = one("Both the watch and the keys go in the box.")
+    assert [(g.object, g.repeats) for g in goals] == [("Watch", 1), ("KeyChain", 1)]
+
+
+def test_the_same_with_another_object_copies_the_frame():
+    goals = one("Heat a mug and set it on the desk, then do the same with a cup.")
+    assert [(g.task_type, g.object, g.parent) for g in goals] == [
+        (T.PICK_HEAT_THEN_PLACE, "Mug", "Desk"), (T.PICK_HEAT_THEN_PLACE, "Cup", "Desk")]
+
+
+@pytest.mark.parametrize(("text", "container"), [
+    ("My keys are in the drawer. Put them on the table.", "Drawer"),
+    ("There's a bottle of wine in the fridge; set it on the counter.", "Fridge"),
+    ("Take the pencil out of the box and lay it on the desk.", "Box"),
+    ("Open the cabinet, take out the soap bar and put it on the shelf.", "Cabinet"),
+])
+def test_a_container_named_as_the_source_is_opened_first(text, container):
+    (g,) = one(text)
+    assert g.container == container
+    steps = [(s.action, s.object) for s in expand_all([g])]
+    assert steps[:2] == [("Navigate", container), ("Open", container)]
+
+
+def test_a_placement_into_an_appliance_is_not_a_treatment():
+    (g,) = one("Leave the tomato in the fridge.")
+    assert (g.task_type, g.parent) == (T.PICK_AND_PLACE_SIMPLE, "Fridge")
+
+
+def test_an_object_moved_on_from_an_appliance_was_treated_there():
+    (g,) = one("Let the potato sit in the microwave for a bit; after that it goes on the counter.")
+    assert (g.task_type, g.parent) == (T.PICK_HEAT_THEN_PLACE, "CounterTop")
+
+
+@pytest.mark.parametrize(("text", "check"), [
+    ("The microwave is broken. Warm a potato and put it on the plate.",
+     lambda g: g.heat_source == "StoveBurner" and g.vessel == "Pan"),
+    ("Our microwave is dead, so heat the egg in a saucepan and put it in the bowl.",
+     lambda g: g.heat_source == "StoveBurner" and g.vessel == "Pot"),
+    ("The sink is out of order. Wash the cloth and drop it in the hamper.",
+     lambda g: g.basin == "BathtubBasin"),
+    ("The desk lamp has no bulb. Study the book under a lamp.", lambda g: g.toggle == "FloorLamp"),
+    ("The bread was sliced already. Toast one piece in the toaster.",
+     lambda g: g.object == "BreadSliced" and not g.sliced),
+])
+def test_environment_statements_constrain_the_expansion(text, check):
+    (g,) = one(text)
+    assert check(g), g
+
+
+def test_a_neutral_statement_changes_nothing():
+    (g,) = one("The window is open. Put the plate in the cabinet.")
+    assert (g.task_type, g.object, g.parent, g.container) == (T.PICK_AND_PLACE_SIMPLE, "Plate", "Cabinet", None)
+
+
+@pytest.mark.parametrize("verb", ["chop", "dice", "halve", "cut up"])
+def test_everyday_slicing_verbs(verb):
+    (g,) = one(f"{verb.capitalize()} a tomato and put a piece on the plate.")
+    assert (g.object, g.sliced, g.parent) == ("Tomato", True, "Plate")
+
+
+def test_movable_receptacle_from_two_placements():
+    (g,) = one("Drop the pen into a mug and bring the mug to the shelf.")
+    assert (g.task_type, g.object, g.mrecep, g.parent) == (T.PICK_AND_PLACE_WITH_MOVABLE_RECEP, "Pen", "Mug", "Shelf")
+
+
+def test_an_entity_without_a_destination_is_no_reading():
+    assert read_structure("Pick up the apple and the pear.") is None
+    assert read_structure("Hello there") is None
+
+
+def test_named_types():
+    assert {"Apple", "AppleSliced", "Fridge"} <= named_types("a slice of apple in the fridge")
+
+
+# --- the robo backend's decision (no weights needed: the decoder's reading is given) -----------
+
+def _decoded(goals):
+    from robogpt_planner.model.predictor import Prediction
+
+    return Prediction(goals, expand_all(goals), -1.0)
+
+
+def test_the_structure_replaces_a_reading_that_dropped_a_goal():
+    from robogpt_planner.backends.robo import _settled
+
+    text = "The pillow goes on the bed and the watch in the safe."
+    pred = _decoded([Goal(T.PICK_AND_PLACE_SIMPLE, "Pillow", "Safe")])
+    assert [g.object for g in _settled(text, None, pred).goals] == ["Pillow", "Watch"]
+
+
+def test_one_plain_goal_keeps_the_decoders_reading():
+    from robogpt_planner.backends.robo import _settled
+
+    pred = _decoded([Goal(T.PICK_COOL_THEN_PLACE, "Apple", "DiningTable")])
+    assert _settled("Put a chilled apple on the table.", None, pred) is pred
+
+
+def test_a_goal_the_text_does_not_name_is_refused():
+    from robogpt_shared.contracts.planner import UnplannableInstruction
+
+    from robogpt_planner.backends.robo import _settled
+
+    text = "Wash the pan, and the bowl too, thanks."  # the bowl has no destination: no structure reading
+    pred = _decoded([Goal(T.PICK_CLEAN_THEN_PLACE, "Pan", "StoveBurner"), Goal(T.PICK_AND_PLACE_SIMPLE, "Candle", "Shelf")])
+    if read_structure(text) is not None:
+        pytest.skip("the structure reads this text; the refusal path needs one it does not")
+    with pytest.raises(UnplannableInstruction) as err:
+        _settled(text, None, pred)
+    assert err.value.status == 422
+    assert err.value.detail["reason"] == "unsupported_goal"
+    assert err.value.detail["objects"] == ["Candle"]
+
+
+def test_no_valid_plan_and_no_structure_is_refused_with_a_reason():
+    from robogpt_shared.contracts.planner import UnplannableInstruction
+
+    from robogpt_planner.backends.robo import _settled
+    from robogpt_planner.model.constrained_decode import NoValidPlan
+
+    with pytest.raises(UnplannableInstruction) as err:
+        _settled("Pick up the apple and the pear.", None, NoValidPlan("nothing"))
+    assert err.value.detail["reason"] == "no_valid_plan"
