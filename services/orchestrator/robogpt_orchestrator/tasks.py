@@ -15,6 +15,7 @@ from typing import Any
 
 from pydantic import TypeAdapter
 from robogpt_shared import alfred
+from robogpt_shared.appearance import episode_appearance_seed
 from robogpt_shared.contracts.episode import AlfredTask, EpisodeOptions, ProceduralTask, TaskSpec
 from robogpt_shared.contracts.orchestrator import InvalidTask, TaskPathRefused, UnknownTask
 from robogpt_shared.contracts.plan import PlanStep
@@ -32,7 +33,11 @@ class ResolvedTask:
 
 
 def _reset(options: EpisodeOptions, **source: Any) -> ResetRequest:
-    return ResetRequest(**source, seed=options.seed, max_steps=options.max_steps, max_failures=options.max_failures)
+    reset = ResetRequest(**source, seed=options.seed, max_steps=options.max_steps, max_failures=options.max_failures)
+    if options.appearance == "textured":  # the same task and seed: the same look
+        task = reset.model_dump_json(include={"trajectory_id", "traj_data", "procedural"})
+        reset.appearance_seed = episode_appearance_seed(task, options.seed)
+    return reset
 
 
 def from_traj_data(traj: dict[str, Any], options: EpisodeOptions, annotation: int = 0,

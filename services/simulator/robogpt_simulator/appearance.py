@@ -16,8 +16,9 @@ episode's look is drawn from one appearance seed:
   offset fixed by the seed and the pose, so a frame is a function of the world state and the seed
   alone).
 
-Appearance seeds are split in one place (`APPEARANCE_SPLITS`, `appearance_seed`): training,
-validation and evaluation seeds are disjoint ranges of the reset's 32-bit seed space.
+Appearance seeds are split in one place (robogpt_shared.appearance: `APPEARANCE_SPLITS`,
+`appearance_seed`): training, validation and evaluation seeds are disjoint ranges of the reset's
+32-bit seed space.
 """
 
 from __future__ import annotations
@@ -31,35 +32,16 @@ from functools import lru_cache
 from typing import Literal
 
 import numpy as np
+from robogpt_shared.appearance import APPEARANCE_SPLITS, Split, appearance_seed, appearance_split
+
+__all__ = ["APPEARANCE_SPLITS", "FLAT", "Appearance", "Split", "appearance_seed", "appearance_split"]
 
 TILE = 32  # texels per tile side (a power of two: texel indices wrap with & (TILE - 1))
 WRAP = TILE * 1024  # added before the integer cast so negative coordinates wrap like positive ones
 
-# Disjoint appearance seed ranges. Training draws seeds from "train", threshold calibration from
-# "valid", every reported figure from "eval".
-APPEARANCE_SPLITS: dict[str, range] = {
-    "train": range(0, 2**30),
-    "valid": range(2**30, 2**31),
-    "eval": range(2**31, 2**32),
-}
-Split = Literal["train", "valid", "eval"]
+# The seeds' split (train / valid / eval, disjoint) is robogpt_shared.appearance's: the orchestrator
+# and perception's training frames pick seeds from it too.
 Mode = Literal["flat", "textured"]
-
-
-def appearance_seed(split: Split, index: int) -> int:
-    """The `index`-th appearance seed of a split (episode k of an evaluation uses appearance_seed("eval", k))."""
-    seeds = APPEARANCE_SPLITS[split]
-    if not 0 <= index < len(seeds):
-        raise ValueError(f"appearance seed index {index} outside 0..{len(seeds) - 1}")
-    return seeds[index]
-
-
-def appearance_split(seed: int) -> Split:
-    """Which split an appearance seed belongs to."""
-    for name, seeds in APPEARANCE_SPLITS.items():
-        if seed in seeds:
-            return name  # type: ignore[return-value]
-    raise ValueError(f"appearance seed {seed} outside 0..2**32 - 1")
 
 
 @dataclass(frozen=True)

@@ -96,6 +96,9 @@ REFERENCE_PLANNER = "reference"  # the planner backend that is an ALFRED task's 
 class EpisodeOptions(Contract):
     planner_backend: str = Field(default="robo", min_length=1, max_length=64)
     perception_backend: Literal["gt", "learned", "ultralytics"] = "gt"  # what the perception service serves
+    # how the built-in simulator draws the frames: every type in one flat colour, or textured from an
+    # evaluation appearance seed of the episode's own (robogpt_shared.appearance.episode_appearance_seed)
+    appearance: Literal["flat", "textured"] = "flat"
     replan: bool = True
     max_steps: int = Field(default=1000, ge=1, le=1000)
     max_failures: int = Field(default=10, ge=1, le=10)
