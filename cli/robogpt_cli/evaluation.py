@@ -380,6 +380,19 @@ class RunningSR:
         return "SR " + " · ".join(f"{ab} {100 * ok / n:.0f}% ({ok}/{n})" for ab, ok, n in parts)
 
 
+def perception_pairs(ablations: list[str]) -> list[tuple[str, str]]:
+    """(gt, learned) pairs among the ablations that differ in their perception backend alone, gt
+    perception in the first: what perception_cost compares."""
+    names = list(dict.fromkeys(map(canonical, ablations)))
+    opts = {n: ablation_options(n) for n in names}
+
+    def rest(n: str) -> dict[str, Any]:
+        return {k: v for k, v in opts[n].items() if k != "perception_backend"}
+
+    return [(g, m) for g in names for m in names
+            if opts[g]["perception_backend"] == "gt" != opts[m]["perception_backend"] and rest(g) == rest(m)]
+
+
 def table(results: Path, ablations: list[str], keys: set[str] | None = None,
           limits: dict[str, int] | None = None) -> dict[str, dict[str, Any]]:
     """The tables over results.jsonl (report.tables), one per ablation under its one name."""

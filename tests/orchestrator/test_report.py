@@ -172,3 +172,11 @@ def test_results_of_a_name_under_another_definition_are_refused(tmp_path):
     with pytest.raises(StaleResults, match="perception_backend"):
         table(results, ["full"])
     assert table(results, ["gt-perception"])["gt-perception"]["n"] == 0  # another name: not these rows
+
+
+def test_perception_pairs_differ_in_perception_alone():
+    from robogpt_cli.evaluation import perception_pairs
+
+    assert perception_pairs(["gt-perception", "full", "no-replan", "gt-perception+no-replan"]) == [
+        ("gt-perception", "full"), ("gt-perception+no-replan", "no-replan")]
+    assert perception_pairs(["gt-perception", "no-replan"]) == []  # two changes apart: not a perception pair

@@ -72,6 +72,7 @@ def episodes(
         canonical,
         legend,
         load_items,
+        perception_pairs,
         run_all,
         run_limits,
         sample,
@@ -79,7 +80,9 @@ def episodes(
         table,
     )
     from robogpt_cli.video import VIDEO_CHOICES, EvalVideos
-    from robogpt_orchestrator.report import chart_png, csv_text, markdown
+    from robogpt_orchestrator.perception_cost import markdown as cost_markdown
+    from robogpt_orchestrator.perception_cost import perception_cost
+    from robogpt_orchestrator.report import chart_png, csv_text, markdown, read_rows
     from robogpt_shared.redis_server import EmbeddedRedis
 
     try:
@@ -128,15 +131,21 @@ def episodes(
                     ablations=ablations, limits=limits)
     (out / "table.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / "setting.json").write_text(json.dumps(where, indent=1) + "\n")
-    (out / "table.md").write_text(markdown(summary, where, legend(ablations)) + "\n")
+    rows = [r for r in read_rows(out / "results.jsonl") if r["key"] in {i.key for i in items}]
+    costs = [perception_cost(rows, g, m) for g, m in perception_pairs(ablations)]
+    text = "\n\n".join([markdown(summary, where, legend(ablations)), *filter(None, map(cost_markdown, costs))])
+    (out / "table.md").write_text(text + "\n")
     (out / "table.csv").write_text(csv_text(summary, where))
+    if costs:
+        (out / "perception_cost.json").write_text(json.dumps(costs, indent=1) + "\n")
     chart_png(summary, out / "table.png")
     if as_json:
         print(json.dumps({a: {k: m[k] for k in ("sr", "gc", "plwsr", "plwgc", "hlp_acc", "n")}
                           for a, m in summary.items()}))
     else:
-        Console().print(markdown(summary, where, legend(ablations)))
-        console.print(f"wrote {out}/table.md, table.json, table.csv, table.png")
+        Console().print(text)
+        console.print(f"wrote {out}/table.md, table.json, table.csv, table.png"
+                      + (", perception_cost.json" if costs else ""))
 
 
 @app.command("export")
