@@ -12,6 +12,7 @@ import pytest
 from robogpt_cli.commands.plan import app
 from robogpt_planner.backends.base import BackendPlan, plan_each
 from robogpt_planner.service import PlannerService
+from tests.planner.fake_backend import AlwaysReady
 from robogpt_planner.training.evaluate import evaluate
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest, UnplannableInstruction
@@ -32,18 +33,8 @@ ANSWERS = {
 RECORDS = [{"category": k.split()[0], "instruction": k, "plan": RIGHT} for k in ANSWERS]
 
 
-class FakeBackend:
-    name = "fake"
+class FakeBackend(AlwaysReady):
     model = "fake@1"
-
-    async def warmup(self) -> None:
-        return None
-
-    def is_ready(self) -> bool:
-        return True
-
-    def not_ready_reason(self) -> str | None:
-        return None
 
     async def plan(self, request: PlanRequest) -> BackendPlan:
         what = ANSWERS[request.instruction]

@@ -11,24 +11,14 @@ from robogpt_shared.contracts.planner import PlanRequest, UnplannableInstruction
 
 from robogpt_planner.backends.base import BackendPlan
 from robogpt_planner.service import PlannerService
+from tests.planner.fake_backend import AlwaysReady
 
 
-class Recording:
+class Recording(AlwaysReady):
     """A backend that takes 50 ms per call, records how it was called, and refuses 'hello'."""
-
-    name, model = "fake", "fake@0"
 
     def __init__(self) -> None:
         self.calls: list[tuple[str, int]] = []
-
-    async def warmup(self) -> None:
-        return None
-
-    def is_ready(self) -> bool:
-        return True
-
-    def not_ready_reason(self) -> str | None:
-        return None
 
     def _answer(self, request: PlanRequest):
         if request.instruction == "hello":
