@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import asyncio
 
-import pytest
 
 from robogpt_shared.contracts.plan import PlanStep
 from robogpt_shared.contracts.planner import PlanRequest, UnplannableInstruction

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import asyncio
 
-import httpx
 import pytest
 from fastapi import APIRouter
 from fastapi.testclient import TestClient
