@@ -17,19 +17,21 @@ def run(service, target, inventory, **kw):
 
 
 def test_the_234_case_dev_set_cross_validated(service):
-    """The held-out folds, not the fit (docs/replan.md): 91.0 % accuracy, 97.0 % precision."""
+    """The held-out folds, not the fit (docs/replan.md): 94.9 % accuracy, 98.8 % precision."""
     result = cross_validate(service, load_cases(DATA / "replan_cases_dev.jsonl"), folds=5)
     held = result["held_out"]
-    assert held["n"] == 234 and held["accuracy"] >= 0.90 and held["precision"] >= 0.95
+    assert held["n"] == 234 and held["accuracy"] >= 0.94 and held["precision"] >= 0.98
     assert 0.7 <= min(result["fold_thresholds"]) and result["threshold"] == service.threshold
+    assert [f["n"] for f in result["folds"]] == [47, 47, 47, 47, 46] and min(f["accuracy"] for f in result["folds"]) >= 0.89
 
 
 def test_the_test_cases_scored_as_they_were_once(service):
     """replan_cases_test.jsonl was used for no decision; these floors are under what it scored
-    (85.0 % accuracy, 90.7 % precision): a change that loses ground on it fails here."""
+    once with the final configuration (87.5 % accuracy, 95.2 % precision): a change that loses
+    ground on it fails here."""
     cases = load_cases(DATA / "replan_cases_test.jsonl")
     s = score(cases, [p for p, _ in asyncio.run(predict(service, cases))])
-    assert s.n == 80 and s.accuracy >= 0.84 and s.precision >= 0.90
+    assert s.n == 80 and s.accuracy >= 0.87 and s.precision >= 0.95
 
 
 def test_raw_names_do_not_reach_the_papers_threshold(service):
@@ -123,7 +125,7 @@ def test_no_type_stands_in_for_another_kind(service):
     # the parts and forms of one thing (a sink and its basin, a knob and its burner, a lid and its
     # hamper), a tv cabinet for a cabinet, decor for decor: each at most at the similarity measured when this was written
     near_kinds = {("Bathtub", "BathtubBasin"): 0.84, ("Sink", "SinkBasin"): 1.0, ("StoveKnob", "StoveBurner"): 0.77,
-                  ("LaundryHamperLid", "LaundryHamper"): 0.8, ("Cabinet", "TVStand"): 0.76, ("Painting", "Statue"): 0.82}
+                  ("LaundryHamperLid", "LaundryHamper"): 0.8, ("Cabinet", "TVStand"): 0.76}
     for target in lex:
         info = onto.objects[target]
         takes = sorted(onto.receptacle_accepts.get(target, ()))[:1] if info.receptacle else []
@@ -141,3 +143,42 @@ def test_free_text_reaches_broader_categories(service):
     assert run(service, "cutlery", ["Spoon", "Plate", "Bowl"]).replacement == "Spoon"
     assert run(service, "curtain", ["ShowerCurtain", "Towel"]).replacement == "ShowerCurtain"
     assert run(service, "Curtains", ["ShowerCurtain", "Towel"]).replacement is None  # the window kind
+
+
+def test_two_compounds_count_as_much_as_their_heads_agree(service):
+    """A shared modifier is no shared kind: "wine glass" is 0.83 from "wine bottle" as phrases, but
+    a glass is no bottle; the type Painting met the Statue only through "nude painting" / "nude
+    sculpture" (0.82). Compounds with one head still meet ("coffee mug" and "mug")."""
+    from robogpt_replan.lexicon import head_word
+
+    assert [head_word(p) for p in ("wine glass", "bar of soap", "inside of the bathtub", "plumber's helper", "cup")] \
+        == ["glass", "soap", "bathtub", "helper", "cup"]
+    glass = run(service, "wine glass", ["WineBottle", "Vase", "Bowl"])
+    assert glass.replacement is None and glass.similarity < 0.7
+    assert run(service, "Painting", ["Statue", "Poster", "Mirror"]).replacement is None
+    assert run(service, "coffee mug", ["Mug", "Bowl"]).replacement == "Mug"
+
+
+def test_a_type_is_replaced_only_by_what_offers_its_own_interactions(service):
+    """A Pot holds things and a Kettle holds nothing: the Kettle is no Pot, though both are cookware
+    and the plan asks only to pick it up. An ArmChair offers all a Chair does, so it stands in."""
+    from robogpt_shared.contracts.replan import Needs
+    from robogpt_replan.roles import failures
+
+    assert failures("Kettle", Needs(), "Pot") == ["receptacle, as Pot is"]
+    assert failures("Pot", Needs(), "Kettle") == [] and failures("ArmChair", Needs(), "Chair") == []
+    assert failures("Kettle", Needs()) == []  # free text has no type of its own to compare with
+    r = run(service, "Pot", ["Kettle", "Pan", "StoveBurner"], needs=Needs(affordances=["pickupable"]))
+    assert r.replacement == "Pan"
+    assert next(c.fails for c in r.ranked if c.object_type == "Kettle") == ["receptacle, as Pot is"]
+    assert run(service, "Pot", ["Kettle"]).replacement is None
+    assert run(service, "Chair", ["ArmChair", "Desk"]).replacement == "ArmChair"
+
+
+def test_a_kind_named_as_a_closed_compound_is_an_alias(service):
+    """WordNet's hyponyms named by the type's head word join its names, one word or two: "teacup"
+    (a cup), "stockpot" (a pot); one not so named ("toast" for bread) stays out."""
+    lex = service.matcher.lexicon
+    assert "teacup" in lex["Cup"].aliases and "stockpot" in lex["Pot"].aliases
+    assert "toast" not in lex["Bread"].aliases
+    assert run(service, "teacup", ["Kettle", "Cup", "Mug"]).replacement == "Cup"

@@ -142,7 +142,7 @@ def best_able(service: ReplanService, cases: Sequence[ReplanCase], ranker: Ranke
         query = service.query(request)
         ranked = rank(query)
         needs = service.needs(request, query)
-        out.append(most_similar_able(ranked, {t: failures(t, needs) for t, _ in ranked}))
+        out.append(most_similar_able(ranked, {t: failures(t, needs, query.target_type) for t, _ in ranked}))
     return out
 
 
@@ -165,21 +165,24 @@ def cross_validate(service: ReplanService, cases: Sequence[ReplanCase], folds: i
                    ) -> dict[str, object]:
     """k-fold calibration of the threshold: each fold is scored at the threshold picked on the
     others (case i is in fold i % k, so each kind is spread over the folds). Returns the pooled
-    held-out score, each fold's threshold, and the threshold picked on all the cases."""
+    held-out score, each fold's threshold and score, and the threshold picked on all the cases."""
     best = best_able(service, cases)
     predictions: list[str | None] = [None] * len(cases)
     chosen = []
+    per_fold = []
     for k in range(folds):
         train = [i for i in range(len(cases)) if i % folds != k]
         t = pick_threshold([cases[i] for i in train], [best[i] for i in train])
         chosen.append(t)
-        for i in range(k, len(cases), folds):
+        fold = list(range(k, len(cases), folds))
+        for i in fold:
             c, s = best[i]
             predictions[i] = c if s >= t else None
+        per_fold.append(score([cases[i] for i in fold], [predictions[i] for i in fold]).as_json())
     held_out = score(cases, predictions)
     kinds: dict[str, list[int]] = {}
     for i, case in enumerate(cases):
         kinds.setdefault(case.kind or "-", []).append(i)
     by_kind = {kind: score([cases[i] for i in idx], [predictions[i] for i in idx]).accuracy for kind, idx in kinds.items()}
-    return {"held_out": held_out.as_json(), "fold_thresholds": chosen, "by_kind": by_kind,
+    return {"held_out": held_out.as_json(), "fold_thresholds": chosen, "folds": per_fold, "by_kind": by_kind,
             "threshold": pick_threshold(cases, best)}

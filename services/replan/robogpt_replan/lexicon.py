@@ -14,7 +14,8 @@ is_a. See docs/replan.md for why.
 WordNet 3.0 (`data/wordnet.yaml`, built by robogpt_replan.wordnet_build) adds the names people use:
 each type's synset lemmas join its aliases ("lav", "john", "spigot", "watering pot"), and so do its
 direct hyponyms named as a kind of it, each synset whole: one of its names ends in the type's own
-head word ("frying pan", "sofa bed"; "ballpoint pen" brings "biro"). A hyponym none of whose names
+head word ("frying pan", "sofa bed"; "ballpoint pen" brings "biro"), as a word of its own or closing
+a one-word compound ("teacup", "stockpot"). A hyponym none of whose names
 does ("toast" for bread; "coffeepot" for pot, which pulls a pot towards the kettle) names another
 thing too often.
 Its hypernyms join is_a ("cookware", "icebox"). A WordNet lemma that names another type (its split
@@ -45,6 +46,20 @@ def split_name(name: str) -> str:
 def normalize_text(text: str) -> str:
     """A free-text target as it is embedded: CamelCase split, lower case, no leading article."""
     return _ARTICLES.sub("", split_name(text.strip()))
+
+
+def head_word(phrase: str) -> str:
+    """The word of a compound name that says what kind of thing it is: the last one ("wine glass" →
+    "glass"), or the last one after "of" ("bar of soap" → "soap", "inside of the bathtub" →
+    "bathtub"); a possessive is dropped. A one-word phrase is its own head."""
+    words = phrase.split()
+    if "of" in words[1:-1]:
+        words = words[len(words) - 1 - words[::-1].index("of") + 1:]
+    return words[-1].removesuffix("'s") if words else phrase
+
+
+def is_compound(phrase: str) -> bool:
+    return len(phrase.split()) > 1
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,8 +112,10 @@ def load_lexicon() -> dict[str, TypeEntry]:
         return {n.split()[-1] for n in hand[name].names}
 
     def headed(word: str, name: str) -> bool:
-        """Named as a kind of the type: its last word is the type's head ("ballpoint pen")."""
-        return word.split()[-1] in heads(name)
+        """Named as a kind of the type: its last word is the type's head ("ballpoint pen"), or ends in
+        it after a word of its own ("stockpot", "teacup": a closed compound)."""
+        last = word.split()[-1]
+        return any(last == h or (last.endswith(h) and len(last) - len(h) >= 3) for h in heads(name))
 
     synonyms = {name: [normalize_text(x) for x in (w or {}).get("synonyms", [])] for name, w in wordnet.items()}
     kinds = {name: [normalize_text(x) for kind in (w or {}).get("hyponyms", [])

@@ -13,6 +13,13 @@ given, from the steps on the target (or on its sliced form):
 | `Put R` while holding T | be accepted by R; heatable if R is a Microwave, coolable if a Fridge, cleanable if a SinkBasin |
 | `Slice Y` while holding T | cut (a Knife or a ButterKnife: ALFRED slices with nothing else) |
 
+When the target is an ontology type, a substitute must also offer every interaction the ontology
+gives the target type itself (`OWN`: pickupable, receptacle, openable, toggleable), whether or not this
+plan uses it yet: the stand-in takes the target's place in the rest of the task, and a thing that
+cannot do what the named thing does is another kind of thing. A Pot holds food and a Kettle holds
+nothing, so a Kettle is no Pot, whatever family they share; a Chair offers no interaction an ArmChair
+lacks, so an ArmChair stands in for it.
+
 Every check is read from the ontology (ALFRED's object flags and receptacle rules), so a pot is
 never a fridge and a spoon never cuts, however close their embeddings are.
 """
@@ -27,6 +34,7 @@ from robogpt_shared.ontology import canonical_type, load_ontology
 
 CUTTERS = frozenset({"Knife", "ButterKnife"})
 TREATS = {"Microwave": "heatable", "Fridge": "coolable", "SinkBasin": "cleanable"}
+OWN = ("pickupable", "receptacle", "openable", "toggleable")  # what one can do with a thing in ALFRED
 FLAG = {Action.PICKUP: "pickupable", Action.OPEN: "openable", Action.CLOSE: "openable",
         Action.TOGGLE_ON: "toggleable", Action.TOGGLE_OFF: "toggleable", Action.SLICE: "sliceable"}
 
@@ -65,11 +73,15 @@ def merge(*needs: Needs | None) -> Needs:
                  fits_in=sorted({canonical_type(f) or f for n in given for f in n.fits_in}))
 
 
-def failures(candidate: str, needs: Needs) -> list[str]:
-    """The role checks `candidate` fails ([] when it can play the role)."""
+def failures(candidate: str, needs: Needs, target_type: str | None = None) -> list[str]:
+    """The role checks `candidate` fails ([] when it can play the role); with `target_type`, also
+    each interaction of the target type's own that it lacks ("receptacle, as Pot is")."""
     onto = load_ontology()
     info = onto.objects[candidate]
     out = []
+    if target_type is not None and target_type != candidate:
+        own = onto.objects[target_type]
+        out += [f"{flag}, as {target_type} is" for flag in OWN if getattr(own, flag) and not getattr(info, flag)]
     for a in needs.affordances:
         ok = candidate in CUTTERS if a == "cuts" else bool(getattr(info, a))
         if not ok:

@@ -116,7 +116,7 @@ class ReplanService:
         strategy = request.strategy or self.strategy
         decision: Decision = await self._backend(strategy).decide(query)
         needs = self.needs(request, query)
-        fails = {t: failures(t, needs) for t, _ in decision.ranked}
+        fails = {t: failures(t, needs, query.target_type) for t, _ in decision.ranked}
         replacement, similarity = self.choose(strategy, decision, fails, query.threshold)
         plan, changed = None, []
         if request.plan is not None:

@@ -2,7 +2,9 @@
 
 similarity(target, candidate) = the highest cosine between a phrase naming the target and a
 phrase naming the candidate (see robogpt_replan.lexicon for the phrases, docs/replan.md for the
-figures behind this choice). Every ontology phrase is embedded once, at start-up; a request whose
+figures behind this choice). When both phrases are compounds, the pair counts at most as much as
+their head words agree: "wine glass" and "wine bottle" share a modifier (0.83) but name a glass and
+a bottle (cosine of the heads 0.5), "nude painting" and "nude sculpture" a painting and a sculpture. Every ontology phrase is embedded once, at start-up; a request whose
 target is an ontology type, or free text seen before, costs no model call.
 """
 
@@ -15,8 +17,16 @@ import numpy as np
 from robogpt_shared.contracts.replan import ModelNotReady, ReplanStrategy
 from robogpt_replan.backends.base import Decision, Query
 from robogpt_replan.embedder import SentenceEmbedder
-from robogpt_replan.lexicon import TypeEntry, load_lexicon, normalize_text
+from robogpt_replan.lexicon import TypeEntry, head_word, is_compound, load_lexicon, normalize_text
 from robogpt_replan.settings import ReplanSettings
+
+
+def cosines(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-by-row dot products of unit vectors, `a @ b.T`, in numpy's own loop rather than BLAS:
+    the matrices are small (at most a few dozen by a few hundred rows), and OpenBLAS splits a
+    product past ~10^5 multiply-adds over two threads, which on a busy 2-core machine made a
+    request that ranks a type with many names (CellPhone, 19) wait ~100 ms for a core (0.1 ms here)."""
+    return np.einsum("ik,jk->ij", a, b)
 
 
 SPELLING = 0.8  # 'toliet' / 'toilet' is 0.83; 'pen' / 'pan' 0.67, 'cup' / 'cd' 0.4
@@ -30,6 +40,8 @@ class EmbeddingMatcher:
         self.lexicon = lexicon if lexicon is not None else load_lexicon()
         self._ready = False
         self._views = np.zeros((0, 0), dtype=np.float32)
+        self._heads = np.zeros((0, 0), dtype=np.float32)  # row i: the head word of phrase i
+        self._compound = np.zeros(0, dtype=bool)
         self._type_rows: dict[str, np.ndarray] = {}
         self._text_rows: dict[str, np.ndarray] = {}
         self._name_rows: dict[str, np.ndarray] = {}
@@ -47,6 +59,11 @@ class EmbeddingMatcher:
         phrases = list(dict.fromkeys(p for e in self.lexicon.values() for p in e.text_views))
         index = {p: i for i, p in enumerate(phrases)}
         self._views = self.embedder.pin(phrases)
+        heads = [head_word(p) for p in phrases]
+        unique = list(dict.fromkeys(heads))
+        rows = self.embedder.pin(unique)
+        self._heads = rows[[unique.index(h) for h in heads]] if phrases else rows
+        self._compound = np.array([is_compound(p) for p in phrases], dtype=bool)
         self._type_rows = {n: np.array([index[p] for p in e.type_views]) for n, e in self.lexicon.items()}
         self._text_rows = {n: np.array([index[p] for p in e.text_views]) for n, e in self.lexicon.items()}
         self._name_rows = {n: np.array([index[p] for p in e.names]) for n, e in self.lexicon.items()}
@@ -59,28 +76,40 @@ class EmbeddingMatcher:
         """The free text to embed for this query, or None when the target is an ontology type."""
         return None if query.target_type else normalize_text(query.target)
 
-    def rank(self, query: Query, target_vec: np.ndarray | None = None) -> list[tuple[str, float]]:
-        """Every candidate with its similarity, best first (`target_vec`: the free text, embedded)."""
+    @staticmethod
+    def texts(phrase: str) -> list[str]:
+        """What is embedded for a free-text target: the phrase and its head word."""
+        return [phrase, head_word(phrase)]
+
+    def rank(self, query: Query, target_vecs: np.ndarray | None = None) -> list[tuple[str, float]]:
+        """Every candidate with its similarity, best first (`target_vecs`: `texts(phrase)`, embedded)."""
         if not self._ready:
             raise ModelNotReady("the embedding model is still loading")
         if not query.candidates:
             return []
         phrase = self.target_phrase(query)
         if phrase is None:  # a type: its names and kind against each candidate's names and kind
-            a = self._views[self._type_rows[query.target_type]]
+            mine = self._type_rows[query.target_type]
+            a, a_head, a_compound = self._views[mine], self._heads[mine], self._compound[mine]
             views = self._type_rows
         else:  # free text: as written, against each candidate's names, kind and is_a
-            a = target_vec if target_vec is not None else self.embedder.encode([phrase])
+            vecs = target_vecs if target_vecs is not None else self.embedder.encode(self.texts(phrase))
+            a, a_head, a_compound = vecs[:1], vecs[1:2], np.array([is_compound(phrase)])
             views = self._text_rows
         cands = query.candidates
         rows = [views[c] for c in cands]
         offsets = np.cumsum([0] + [len(r) for r in rows[:-1]])
-        per_view = (a @ self._views[np.concatenate(rows)].T).max(axis=0)
+        theirs = np.concatenate(rows)
+        pairs = cosines(a, self._views[theirs])
+        both = a_compound[:, None] & self._compound[theirs][None, :]
+        if both.any():  # two compounds count at most as much as their heads agree
+            pairs = np.where(both, np.minimum(pairs, cosines(a_head, self._heads[theirs])), pairs)
+        per_view = pairs.max(axis=0)
         best = np.maximum.reduceat(per_view, offsets)
-        gloss = (a @ self._gloss[[self._gloss_row[c] for c in cands]].T).max(axis=0)
+        gloss = cosines(a, self._gloss[[self._gloss_row[c] for c in cands]]).max(axis=0)
         name_rows = [self._name_rows[c] for c in cands]
         name_offsets = np.cumsum([0] + [len(r) for r in name_rows[:-1]])
-        names = np.maximum.reduceat((a @ self._views[np.concatenate(name_rows)].T).max(axis=0), name_offsets)
+        names = np.maximum.reduceat(cosines(a, self._views[np.concatenate(name_rows)]).max(axis=0), name_offsets)
         scored = []
         for i, c in enumerate(cands):
             s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
@@ -103,7 +132,7 @@ class EmbeddingMatcher:
         """`rank`, with the model (unseen free text) run off the event loop."""
         phrase = self.target_phrase(query)
         if phrase is not None and query.candidates and self._ready:
-            return self.rank(query, await self.embedder.aencode([phrase]))
+            return self.rank(query, await self.embedder.aencode(self.texts(phrase)))
         return self.rank(query)
 
     async def decide(self, query: Query) -> Decision:
