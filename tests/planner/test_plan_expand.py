@@ -138,30 +138,7 @@ def test_generalization_dev_is_expressible(case_id):
     assert text(plan) == text(expected)
 
 
-@pytest.mark.parametrize(
-    ("prefix", "goal", "changed"),
-    [
-        ("There is a stove and no microwave.", G(T.PICK_HEAT_THEN_PLACE, "Egg", "CounterTop"), {"heat_source": "StoveBurner", "vessel": "Pan"}),
-        ("Microwave's broken, so use the stove", G(T.PICK_HEAT_THEN_PLACE, "Egg", "CounterTop"), {"heat_source": "StoveBurner"}),
-        ("No microwave here, but there is a pot.", G(T.PICK_HEAT_THEN_PLACE, "Potato", "CounterTop"), {"vessel": "Pot"}),
-        ("The bathroom has no sink.", G(T.PICK_CLEAN_THEN_PLACE, "SoapBar", "CounterTop"), {"basin": "BathtubBasin"}),
-        ("This room has no desk lamp, just a tall floor lamp.", G(T.LOOK_AT_OBJ_IN_LIGHT, "CreditCard", toggle="DeskLamp"), {"toggle": "FloorLamp"}),
-        ("There is a microwave and a sink.", G(T.PICK_HEAT_THEN_PLACE, "Egg", "CounterTop"), {"heat_source": "Microwave"}),
-    ],
-)
-def test_environment_prefix_rules(prefix, goal, changed):
-    adapted = adapt(goal, parse_environment(prefix))
-    for slot, value in changed.items():
-        assert getattr(adapted, slot) == value
-
-
 def test_stove_heat_plan_matches_gendev():
     goal = adapt(G(T.PICK_HEAT_THEN_PLACE, "Egg", "CounterTop"), parse_environment("There is a stove and no microwave."))
     expected = [PlanStep.model_validate(s) for s in GENDEV["gendev-prefix-01"]["plan"]]
     assert expand(goal) == expected
-
-
-def test_environment_parse_present_and_absent():
-    env = parse_environment("There is a stove and no microwave.")
-    assert "Microwave" in env.absent and "StoveBurner" in env.present
-    assert parse_environment(None).empty and parse_environment("Hello there.").empty

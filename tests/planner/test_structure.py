@@ -92,11 +92,14 @@ def test_an_object_moved_on_from_an_appliance_was_treated_there():
      lambda g: g.heat_source == "StoveBurner" and g.vessel == "Pot"),
     ("The sink is out of order. Wash the cloth and drop it in the hamper.",
      lambda g: g.basin == "BathtubBasin"),
+    ("The sink is clogged, so use the tub: rinse the cloth and drop it in the hamper.",
+     lambda g: g.basin == "BathtubBasin"),
     ("The desk lamp has no bulb. Study the book under a lamp.", lambda g: g.toggle == "FloorLamp"),
     ("The bread was sliced already. Toast one piece in the toaster.",
      lambda g: g.object == "BreadSliced" and not g.sliced),
 ])
 def test_environment_statements_constrain_the_expansion(text, check):
+    """The statements are read by the shared `parse_environment`, as every backend reads them."""
     (g,) = one(text)
     assert check(g), g
 
@@ -140,6 +143,15 @@ def test_the_structure_replaces_a_reading_that_dropped_a_goal():
     text = "The pillow goes on the bed and the watch in the safe."
     pred = _decoded([Goal(T.PICK_AND_PLACE_SIMPLE, "Pillow", "Safe")])
     assert [g.object for g in _settled(text, None, pred).goals] == ["Pillow", "Watch"]
+
+
+def test_two_treated_objects_are_no_plain_alfred_goal():
+    from robogpt_planner.backends.robo import _settled
+
+    text = "Chill two apples and put both on the counter."
+    pred = _decoded([Goal(T.PICK_AND_PLACE_SIMPLE, "Apple", "CounterTop", count=2)])
+    (g,) = _settled(text, None, pred).goals
+    assert (g.task_type, g.object, g.repeats) == (T.PICK_COOL_THEN_PLACE, "Apple", 2)
 
 
 def test_one_plain_goal_keeps_the_decoders_reading():

@@ -7,8 +7,8 @@ receptacle, which must accept the object); `sliced` only for sliceable objects. 
 goal always expands to a valid plan.
 
 Then the few text rules a Prompter/FILM-style planner has beyond ALFRED's parameters: a number
-("three pencils") sets the count, "already sliced" uses the sliced type without the knife, and the
-environment context applies the spec's stove / bathtub / floor-lamp rules.
+("three pencils") sets the count, and what the text states about the room (`parse_environment`)
+applies the spec's stove / bathtub / other-lamp / already-sliced rules.
 """
 
 from __future__ import annotations
@@ -26,7 +26,6 @@ LAMPS = ("DeskLamp", "FloorLamp")
 _MISSING = -1e3  # a class the model never saw is as good as impossible
 _NUMBERS = {"three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "nine": 9, "ten": 10}
 _COUNT = re.compile(r"\b(three|four|five|six|seven|eight|nine|ten|[3-9]|10)\s+(?!times\b|minutes?\b|seconds?\b)\w")
-_PRESLICED = re.compile(r"\balready\s+(?:been\s+)?(?:cut|sliced|chopped)\b|\bpre-?sliced\b")
 
 
 def _top(scores: dict[str, float], k: int) -> list[tuple[str, float]]:
@@ -80,15 +79,12 @@ def decode_goal(scores: Scores, k: int = 4) -> Goal:
 
 
 def apply_text_rules(goal: Goal, instruction: str, prefix: str | None) -> Goal:
-    """Count, already-sliced and environment rules (spec/plan.md, "Beyond the seven ALFRED types")."""
+    """The count rule, then the environment's (`adapt`: stove / bathtub / other lamp / already
+    sliced; spec/plan.md, "Beyond the seven ALFRED types")."""
     low = instruction.lower()
     m = _COUNT.search(low)
     if m and goal.task_type in (TaskType.PICK_AND_PLACE_SIMPLE, TaskType.PICK_TWO_OBJ_AND_PLACE):
         word = m.group(1)
         goal = replace(goal, task_type=TaskType.PICK_AND_PLACE_SIMPLE, count=_NUMBERS.get(word) or int(word))
-    if _PRESLICED.search(low) and not goal.object.endswith("Sliced"):
-        sliced_type = f"{goal.object}Sliced"
-        if sliced_type in load_ontology().objects:
-            goal = replace(goal, object=sliced_type, sliced=False)
     env = parse_environment(" ".join(p for p in (prefix, instruction) if p))
     return adapt(goal, env)

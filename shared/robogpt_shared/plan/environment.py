@@ -1,9 +1,14 @@
-"""Environment context ("There is a stove and no microwave.") and how it changes a goal (spec/plan.md).
+"""Environment statements ("There is no microwave.", "the sink is clogged, use the tub", "the bread
+is already sliced") and how they change a goal (spec/plan.md, "Beyond the seven ALFRED types").
 
-`parse_environment(text)` reads which of the few types that matter (heat source, vessel, washing
-basin, lamp) are said to be present or absent; `adapt(goal, env)` applies the spec's rules:
-heat on the StoveBurner in a Pan or Pot when there is no microwave, clean in the BathtubBasin
-when there is no sink, light with the FloorLamp when there is no desk lamp.
+`parse_environment(text)` reads, for the few types the rules look at (heat source, vessel, washing
+basin, lamp, and the sliceable foods), which are named (present), said to be missing or unusable
+(absent), named as the one to use (chosen), or said to be cut already (presliced). `adapt(goal,
+env)` applies the rules: heat on the StoveBurner in a Pan or Pot when there is no microwave or the
+stove is the one to use, clean in the BathtubBasin when there is no sink or the tub is the one to
+use, light with the other lamp when the named one is missing, use the sliced type (no knife) of
+an object already cut. Every backend reads statements here: the template on the whole text, the
+robo backend's structure reader segment by segment.
 """
 
 from __future__ import annotations
@@ -24,61 +29,104 @@ _TERMS: list[tuple[str, str]] = [
     ("burner", "StoveBurner"),
     ("oven", "StoveBurner"),
     ("frying pan", "Pan"),
+    ("fry pan", "Pan"),
     ("skillet", "Pan"),
     ("pan", "Pan"),
     ("pot", "Pot"),
+    ("cooking pot", "Pot"),
     ("saucepan", "Pot"),
     ("kitchen sink", "SinkBasin"),
+    ("sink basin", "SinkBasin"),
     ("sink", "SinkBasin"),
     ("washbasin", "SinkBasin"),
     ("bathtub", "BathtubBasin"),
+    ("bath tub", "BathtubBasin"),
     ("tub", "BathtubBasin"),
     ("desk lamp", "DeskLamp"),
     ("table lamp", "DeskLamp"),
+    ("lamp", "DeskLamp"),
     ("floor lamp", "FloorLamp"),
     ("standing lamp", "FloorLamp"),
     ("tall lamp", "FloorLamp"),
+    ("apple", "Apple"),
+    ("bread", "Bread"),
+    ("loaf", "Bread"),
+    ("lettuce", "Lettuce"),
+    ("cabbage", "Lettuce"),
+    ("potato", "Potato"),
+    ("tomato", "Tomato"),
 ]
-_TERM_RE = "|".join(re.escape(t) for t, _ in sorted(_TERMS, key=lambda p: -len(p[0])))
 _TYPE = dict(_TERMS)
+SLICEABLE = frozenset({"Apple", "Bread", "Lettuce", "Potato", "Tomato"})
+LAMPS = frozenset({"DeskLamp", "FloorLamp"})
+_TERM = "(" + "|".join(re.escape(t) for t, _ in sorted(_TERMS, key=lambda p: -len(p[0]))) + r")(?:e?s)?\b"
+_MENTION = re.compile(rf"\b{_TERM}")
 _NEG_BEFORE = re.compile(
-    rf"\b(?:no|without|lacks?|lacking|missing|isn't an?|is not an?|there's no|doesn't have an?|"
-    rf"does not have an?|not an?)\s+(?:\w+\s+){{0,2}}?({_TERM_RE})s?\b"
+    r"\b(?:no|without|lacks?|lacking|missing|not an?|isn't an?|is not an?|there's no|doesn't have an?|"
+    rf"does not have an?|don't have an?|never)\s+(?:\w+\s+){{0,2}}?{_TERM}"
 )
 _NEG_AFTER = re.compile(
-    rf"\b({_TERM_RE})(?:'s|s)?\s+(?:is\s+|are\s+)?(?:broken|missing|unavailable|out of order|"
-    rf"not working|doesn't work|does not work|gone|unusable)\b"
+    rf"\b{_TERM}\s*(?:'s\s+|is\s+|are\s+|was\s+|has\s+|have\s+|seems\s+|appears\s+)*(?:not\s+|n't\s+|been\s+)*"
+    r"(?:broken|dead|missing|gone|clogged|unavailable|unusable|out of (?:order|use|service)|doesn't|does not|"
+    r"won't|will not|isn't|is not|not working|off limits|busted|kaput|unplugged|has no|have no|is without)\b"
 )
-_POS = re.compile(rf"\b({_TERM_RE})s?\b")
+# a clause is one statement: "the microwave is broken, so use the stove" is two
+_CLAUSE = re.compile(r"[.;!?:,()]|\s-+>?\s|\b(?:and|then|though|before|while|so|but)\b")
+_USE = re.compile(r"^\s*(?:please\s+)?(?:use|using)\b")
+_SLICED = re.compile(r"\b(?:slice|slices|sliced|slicing|cut|cuts|chop\w*|dice|diced|dicing|halve\w*|"
+                     r"in half)\b")
+_ALREADY = re.compile(r"\b(?:already|earlier|pre-?sliced|pre-?cut)\b|"
+                      r"\b(?:is|are|was|were|been)\s+(?:\w+\s+)?(?:sliced|cut|chopped|diced|halved)\b")
 
 
 @dataclass(frozen=True)
 class Environment:
-    """Types the context names as present or absent (ontology names)."""
+    """What the text states about the room (ontology type names): named and not negated (present),
+    missing or unusable (absent), the one to use (chosen), already cut (presliced)."""
 
     present: frozenset[str] = field(default_factory=frozenset)
     absent: frozenset[str] = field(default_factory=frozenset)
+    chosen: frozenset[str] = field(default_factory=frozenset)
+    presliced: frozenset[str] = field(default_factory=frozenset)
+
+    @property
+    def constrains(self) -> bool:
+        """Whether it says something that can change a goal (only naming a type does not)."""
+        return bool(self.absent or self.chosen or self.presliced)
 
     @property
     def empty(self) -> bool:
-        return not self.present and not self.absent
+        return not self.present and not self.constrains
+
+
+def _types(rx: re.Pattern[str], text: str) -> set[str]:
+    return {_TYPE[m.group(1)] for m in rx.finditer(text)}
 
 
 def parse_environment(text: str | None) -> Environment:
-    """The facts a context sentence states; any type mentioned but not negated counts as present."""
+    """The facts the text states, clause by clause; a type named and not negated counts as present."""
     if not text:
         return Environment()
     low = text.lower().replace("\u2019", "'")
-    absent = {_TYPE[m.group(1)] for m in _NEG_BEFORE.finditer(low)}
-    absent |= {_TYPE[m.group(1)] for m in _NEG_AFTER.finditer(low)}
-    present = {_TYPE[m.group(1)] for m in _POS.finditer(low)} - absent
-    return Environment(present=frozenset(present), absent=frozenset(absent))
+    absent = _types(_NEG_BEFORE, low) | _types(_NEG_AFTER, low)
+    absent &= {t for t in _TYPE.values() if t not in SLICEABLE}
+    chosen: set[str] = set()
+    presliced: set[str] = set()
+    for clause in _CLAUSE.split(low):
+        if _USE.match(clause):
+            chosen |= _types(_MENTION, clause)
+        if _SLICED.search(clause) and _ALREADY.search(clause):
+            presliced |= _types(_MENTION, clause) & SLICEABLE
+    present = _types(_MENTION, low) - absent - SLICEABLE
+    return Environment(present=frozenset(present), absent=frozenset(absent),
+                       chosen=frozenset(chosen - absent - SLICEABLE), presliced=frozenset(presliced))
 
 
 def merge(*envs: Environment) -> Environment:
     absent = frozenset().union(*(e.absent for e in envs))
-    present = frozenset().union(*(e.present for e in envs)) - absent
-    return Environment(present=present, absent=absent)
+    return Environment(present=frozenset().union(*(e.present for e in envs)) - absent, absent=absent,
+                       chosen=frozenset().union(*(e.chosen for e in envs)) - absent,
+                       presliced=frozenset().union(*(e.presliced for e in envs)))
 
 
 def adapt(goal: Goal, env: Environment) -> Goal:
@@ -86,14 +134,22 @@ def adapt(goal: Goal, env: Environment) -> Goal:
     if env.empty:
         return goal
     t = goal.task_type
-    if t is TaskType.PICK_HEAT_THEN_PLACE and "Microwave" in env.absent:
+    if goal.object in env.presliced:  # the sliced type, no knife; a slice is never in a closed container
+        goal = replace(goal, object=f"{goal.object}Sliced", sliced=False, container=None)
+    if t is TaskType.PICK_HEAT_THEN_PLACE and ("Microwave" in env.absent or (
+            env.chosen & {"StoveBurner", "Pan", "Pot"} and "Microwave" not in env.chosen)):
         vessel = "Pot" if "Pot" in env.present and "Pan" not in env.present else "Pan"
         goal = replace(goal, heat_source="StoveBurner", vessel=vessel)
-    if t is TaskType.PICK_CLEAN_THEN_PLACE and "SinkBasin" in env.absent and "BathtubBasin" not in env.absent:
+    if t is TaskType.PICK_CLEAN_THEN_PLACE and (
+            ("SinkBasin" in env.absent and "BathtubBasin" not in env.absent)
+            or ("BathtubBasin" in env.chosen and "SinkBasin" not in env.chosen)):
         goal = replace(goal, basin="BathtubBasin")
     if t is TaskType.LOOK_AT_OBJ_IN_LIGHT:
-        if "DeskLamp" in env.absent or (goal.toggle is None and "FloorLamp" in env.present):
-            goal = replace(goal, toggle="FloorLamp")
-        elif "FloorLamp" in env.absent and goal.toggle is None:
-            goal = replace(goal, toggle="DeskLamp")
+        lamp = goal.toggle
+        if lamp is None:
+            lamp = ("FloorLamp" if "DeskLamp" in env.absent or "FloorLamp" in env.present
+                    else "DeskLamp" if "FloorLamp" in env.absent else None)
+        elif lamp in env.absent:
+            lamp = next(iter(LAMPS - {lamp}))
+        goal = replace(goal, toggle=lamp)
     return goal

@@ -26,6 +26,7 @@ from pathlib import Path
 
 from robogpt_shared.contracts.planner import BackendUnavailable, PlanRequest, UnplannableInstruction
 from robogpt_shared.kit.errors import ServiceError
+from robogpt_shared.plan import TaskType
 
 from robogpt_planner.backends.base import BackendPlan
 from robogpt_planner.subgoal_text import subgoals
@@ -118,23 +119,23 @@ class RoboBackend:
             return None
         return self._error or "loading the robo weights"
 
-    def _predict(self, text: str, steps: list[str] | None, fuse: bool = True):
+    def _predict(self, text: str, steps: list[str] | None):
         from robogpt_planner.model.constrained_decode import NoValidPlan
 
         with self._lock:  # one forward pass at a time: torch threads are set per process
             try:
-                pred = self._model.predict(text, steps, fuse=fuse)
+                pred = self._model.predict(text, steps)
             except NoValidPlan as exc:
                 pred = exc
         return _settled(text, steps, pred)
 
-    def _checked(self, request: PlanRequest) -> tuple[str, list[str] | None, bool]:
-        """The model's input (goal text, steps, fuse) of a request; 422 when it names no known object."""
+    def _checked(self, request: PlanRequest) -> tuple[str, list[str] | None]:
+        """The model's input (goal text, steps) of a request; 422 when it names no known object. A
+        prefix makes the goal text several sentences, which the model reads without the prior."""
         text, steps = model_input(request)
         if not mentions_an_object(" ".join([text, *(steps or ())])):
             raise UnplannableInstruction("the instruction names no object the robot knows")
-        # an environment prefix can change the plan: the ALFRED-trained readers do not see it
-        return text, steps, not (request.prefix and request.prefix.strip())
+        return text, steps
 
     @staticmethod
     def _answer(pred) -> BackendPlan:
@@ -155,7 +156,7 @@ class RoboBackend:
         if self._model is None:
             raise BackendUnavailable(self.not_ready_reason() or "not ready")
         out: list[BackendPlan | ServiceError | None] = [None] * len(requests)
-        todo: list[tuple[int, tuple[str, list[str] | None, bool]]] = []
+        todo: list[tuple[int, tuple[str, list[str] | None]]] = []
         for i, request in enumerate(requests):
             try:
                 todo.append((i, self._checked(request)))
@@ -166,7 +167,7 @@ class RoboBackend:
             with self._lock:
                 return self._model.predict_batch([item for _, item in todo])
 
-        for (i, (text, steps, _)), pred in zip(todo, await asyncio.to_thread(run), strict=True):
+        for (i, (text, steps)), pred in zip(todo, await asyncio.to_thread(run), strict=True):
             try:
                 out[i] = self._answer(_settled(text, steps, pred))
             except ServiceError as exc:
@@ -175,10 +176,12 @@ class RoboBackend:
 
 
 def _structural(goals) -> bool:
-    """What one plain ALFRED goal cannot say: several different goals, three or more objects, a
-    closed container to open first, a stove / bathtub, an object already sliced."""
+    """What one plain ALFRED goal cannot say: several different goals, three or more objects, two
+    objects other than placed (ALFRED's pick_two is a plain placement), a closed container to open
+    first, a stove / bathtub, an object already sliced."""
     return len({(g.task_type, g.parent, g.toggle) for g in goals}) > 1 or any(
-        (g.count or 0) > 2 or g.container or g.heat_source != "Microwave" or g.basin != "SinkBasin"
+        (g.count or 0) > 2 or ((g.count or 0) > 1 and g.task_type is not TaskType.PICK_AND_PLACE_SIMPLE)
+        or g.container or g.heat_source != "Microwave" or g.basin != "SinkBasin"
         or g.object.endswith("Sliced") for g in goals)
 
 

@@ -93,20 +93,21 @@ class RoboModel:
         return (last[0].float().numpy(), *self._prior(goal, steps, reading))
 
     @staticmethod
-    def _inputs(goal: str, steps: Sequence[str] | None, fuse: bool) -> tuple[str, list[str] | None, bool]:
+    def _inputs(goal: str, steps: Sequence[str] | None) -> tuple[str, list[str] | None, bool]:
+        """The cleaned goal and steps, and whether the prior is fused (the goal is one sentence)."""
         # "Hi robot, could you please ...? Thank you!" is one sentence of what to do, as ALFRED's are
         goal = (without_courtesy(goal) or _clean(goal))[:MAX_CHARS]
         steps = [_clean(s) for s in steps or () if _clean(s)] or None
-        return goal, steps, fuse and one_sentence(goal)
+        return goal, steps, one_sentence(goal)
 
-    def predict(self, goal: str, steps: Sequence[str] | None = None, *, fuse: bool = True) -> Prediction:
-        """The plan of one instruction; `fuse=False` (an environment prefix that may change the
-        plan, which ALFRED's readers never saw) decodes with the decoder alone, and so does a goal
-        of several sentences. A goal that says its tasks in sequence ("..., then ...") is read one
-        clause at a time (`clauses`), unless there are steps or a prefix."""
+    def predict(self, goal: str, steps: Sequence[str] | None = None) -> Prediction:
+        """The plan of one instruction. A goal of several sentences (an environment prefix, a story:
+        what ALFRED's readers never saw) decodes with the decoder alone. A goal that says its tasks
+        in sequence ("..., then ...") is read one clause at a time (`clauses`), unless there are
+        steps."""
         start = time.perf_counter()
-        goal, steps, fused = self._inputs(goal, steps, fuse)
-        if fuse and not steps:
+        goal, steps, fused = self._inputs(goal, steps)
+        if not steps:
             (by_clause,) = self._read_by_clause([goal])
             if by_clause is not None:
                 return by_clause
@@ -145,7 +146,7 @@ class RoboModel:
         """Per goal text that says its tasks in sequence (`clauses`), its goals read one clause at
         a time and joined; None where it names no sequence or a clause has no valid reading."""
         split = [clauses(g) for g in goals]
-        flat = [(c, None, True) for parts in split if len(parts) > 1 for c in parts]
+        flat = [(c, None) for parts in split if len(parts) > 1 for c in parts]
         read = iter(self.predict_batch(flat, by_clause=False) if flat else ())
         out: list[Prediction | None] = []
         for parts in split:
@@ -161,21 +162,20 @@ class RoboModel:
             out.append(Prediction(d.goals, d.steps, d.log_prob, sum(g.seconds for g in got)))
         return out
 
-    def predict_batch(self, items: Sequence[tuple[str, Sequence[str] | None, bool]],
+    def predict_batch(self, items: Sequence[tuple[str, Sequence[str] | None]],
                       chunk: int = 32, *, by_clause: bool = True) -> list[Prediction | NoValidPlan]:
-        """`predict` for many (goal, steps, fuse) inputs: MiniLM reads them in padded chunks of
-        similar length (one forward pass each) instead of one by one; the same plans."""
+        """`predict` for many (goal, steps) inputs: MiniLM reads them in padded chunks of similar
+        length (one forward pass each) instead of one by one; the same plans."""
         prepared = [self._inputs(*item) for item in items]
         out: list[Prediction | NoValidPlan | None] = [None] * len(prepared)
         if by_clause:
-            todo = [i for i, (item, (_, steps, _)) in enumerate(zip(items, prepared, strict=True))
-                    if item[2] and not steps]
+            todo = [i for i, (_, steps, _) in enumerate(prepared) if not steps]
             for i, d in zip(todo, self._read_by_clause([prepared[i][0] for i in todo]), strict=True):
                 out[i] = d
         pending = [i for i, d in enumerate(out) if d is None]
         for i in pending:
             if prepared[i][2] and self._reader(prepared[i][1]):  # a shipped reader reads one at a time
-                out[i] = self._decode_one(*prepared[i][:2], fuse=True)
+                out[i] = self._decode_one(*prepared[i][:2])
         batched = [i for i in pending if out[i] is None]
         batched.sort(key=lambda i: len(prepared[i][0]) + sum(len(s) for s in prepared[i][1] or ()))
         for k in range(0, len(batched), chunk):
@@ -194,8 +194,8 @@ class RoboModel:
                 out[i] = d if isinstance(d, NoValidPlan) else Prediction(d.goals, d.steps, d.log_prob, share)
         return out
 
-    def _decode_one(self, goal: str, steps: list[str] | None, *, fuse: bool) -> Prediction | NoValidPlan:
+    def _decode_one(self, goal: str, steps: list[str] | None) -> Prediction | NoValidPlan:
         try:
-            return self.predict(goal, steps, fuse=fuse)
+            return self.predict(goal, steps)
         except NoValidPlan as exc:
             return exc

@@ -1,0 +1,145 @@
+"""An instruction read word by word, for the structure reader (`structure.py`): where it is cut into
+segments, which objects each segment names and in what role, and what its closed-class words say
+(counts, pointing, the treatment verbs).
+
+- **segments**: the text is cut at punctuation, "and", "then", "before", numbered items, arrows;
+- **roles**: each object the lexicon finds is a *destination* when a destination preposition
+  (to / in / on / into / ...) comes before it, a *source* after "from" / "out of" or a locative
+  ("is in", "sitting in", "kept in", "look in"), a *place* when it only says where something else
+  is ("left of the tomato", a second place after a destination), else an *entity*;
+- **quantity**: numbers, "both", "a couple of" before a mention count it.
+
+Words are only the lexicon's (`lexicon.py`), the closed classes below, and one small list of verbs
+per treatment.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from robogpt_planner.lexicon import mentions, normalize
+
+MRECEPS = frozenset({"Bowl", "Box", "Cup", "Mug", "Pan", "Plate", "Pot"})
+
+TREAT = {
+    "heat": re.compile(r"\b(?:heat\w*|re-?heat\w*|warm\w*|hot|cook\w*|fry|fried|fries|frying|nuke\w*|zap\w*|"
+                       r"microwaved|microwaving|microwave(?= (?:the|a|an|one|it|them|that|some|two|three|\d)\b))\b"),
+    "cool": re.compile(r"\b(?:chill\w*|cool|cools|cooled|cooling|cold|colder|refrigerat\w*|freeze|frozen)\b"),
+    "clean": re.compile(r"\b(?:wash|washes|washed|washing|rinse\w*|rinsing|clean|cleans|cleaned|cleaning|scrub\w*)\b"),
+}
+SLICE = re.compile(r"\b(?:slice|slices|sliced|slicing|cut|cuts|chop\w*|dice|diced|dicing|halve\w*|in half)\b")
+LIGHT = re.compile(r"\b(?:look(?:s|ing)? at|examine\w*|inspect\w*|study|studying|read|check(?:ing)? out|shine|"
+                   r"(?:turn|switch|flip|click)(?:s|ed|ing|ped)? (?:\w+ ){0,3}on|light (?:\w+ )?up|in (?:\w+ )?light)\b")
+_CUT = re.compile(r"\s*(?:[.;!?:]+(?:\s+|$)|[()]|,|\s-+>?\s|\s(?=\d\)\s?)|\d\)|\band\b|\bthen\b|\bafter that\b|"
+                  r"\bafterwards\b|\blast of all\b|\blastly\b|\bfinally\b|\bthough\b|\bso that\b|\bso\b(?= use)|"
+                  r"\bbefore\b|\bwhile\b)\s*")
+
+DEST = frozenset("to into in on onto inside under atop across at near beside by over".split())
+COPULA = frozenset("is are 's was were been".split())
+# before a preposition, these say where the object is now, not where it goes
+LOCATIVE = frozenset("sitting kept stored hiding hidden left lying".split())
+SEARCH = frozenset("look search check rummage".split())
+EXISTENTIAL = re.compile(r"\b(?:there 's|there is|there are|theres|we keep|i keep|you keep|they keep|we store)\b|^(?:in|inside|somewhere)\b")
+BARE = frozenset("the a an some then and also both all my your our its his her this that these those another one "
+                 "of too plus two three four five 2 3 4 5 x2 x3 x4 little big small clean dirty".split())
+POINTING = frozenset("it them em 'em that this those these both all each one ones slice slices piece pieces half "
+                     "halves".split())
+NUMBERS = {"two": 2, "three": 3, "four": 4, "five": 5, "2": 2, "3": 3, "4": 4, "5": 5, "both": 2, "couple": 2,
+           "pair": 2, "x2": 2, "x3": 3, "x4": 4, "x5": 5}
+ORDINALS = {"second": 2, "another": None, "third": 3, "fourth": 4}
+_WITH = frozenset({"with", "containing", "holding"})
+_BESIDE = frozenset("left right front behind next beside near between by".split())
+
+
+@dataclass(frozen=True)
+class Found:
+    """A lexicon mention, in words: `start` is its first word, `end` the word after its last."""
+
+    type: str
+    start: int
+    end: int
+
+
+@dataclass
+class Mention:
+    type: str
+    word: int      # index of its first word
+    role: str      # "entity" | "dest" | "source" | "place"
+
+
+def segments(text: str) -> list[str]:
+    text = text.lower().replace("\u2019", "'").replace("->", " to ").replace("&", " and ")
+    text = re.sub(r"\bn\b", "and", text)
+    text = re.sub(r"(?<=\w)'s\b", " 's", text)
+    return [s.strip() for s in _CUT.split(text) if s and s.strip()]
+
+
+def word_mentions(seg: str) -> tuple[list[str], list[Found]]:
+    """The segment's words and the lexicon's mentions in it, with word offsets instead of
+    character offsets."""
+    norm = normalize(seg)
+    found = [Found(m.type, len(norm[:m.start].split()), len(norm[:m.end].split())) for m in mentions(norm)]
+    return norm.split(), found
+
+
+def _is_source_here(words: list[str], at: int) -> bool:
+    """The preposition at `at` says where the object is now: "is in", "that 's sitting in",
+    "'s been left in", "look in"."""
+    before = words[max(0, at - 3):at]
+    if before and before[-1] in SEARCH:
+        return True
+    return any(w in COPULA for w in before) and (before[-1] in COPULA or before[-1] in LOCATIVE)
+
+
+def roles(words: list[str], found: list[Found], statement: bool = False) -> list[Mention]:
+    """Each mention's role; `statement`: the segment says where things are ("there 's a vase in
+    the cabinet"), so every place in it is a source."""
+    out: list[Mention] = []
+    prev_end = 0
+    located = statement
+    for m in found:
+        start = m.start
+        if out and not words[prev_end:start]:  # "desk drawer": the last noun is the head
+            out[-1] = Mention(m.type, out[-1].word, out[-1].role)
+            prev_end = m.end
+            continue
+        between = words[prev_end:start]
+        role = "entity"
+        for j in range(len(between) - 1, -1, -1):
+            w = between[j]
+            if (w == "from" or (w == "off" and out) or (w == "of" and j > 0 and between[j - 1] == "out")):
+                role = "source"
+                break
+            if w in DEST:
+                located = located or _is_source_here(words, prev_end + j)
+                role = "source" if located else "dest"  # "in the box on the shelf": both where it is
+                break
+        if role == "entity" and (set(between) & _BESIDE or any(x.role == "dest" for x in out)):
+            role = "place"  # "left of the tomato", "on the counter by the other knife": where, not what
+        out.append(Mention(m.type, start, role))
+        prev_end = m.end
+    return out
+
+
+def carried(words: list[str], entities: list[Mention]) -> tuple[str, Mention] | None:
+    """("Plate", the ladle) for "a plate with a ladle (in it)": a movable receptacle, then "with" and
+    one object."""
+    if len(entities) != 2 or entities[0].type not in MRECEPS:
+        return None
+    between = set(words[entities[0].word + 1:entities[1].word])
+    return (entities[0].type, entities[1]) if between & _WITH else None
+
+
+def pointing_only_one(words: list[str]) -> bool:
+    return "one" in words and not any(w in NUMBERS for w in words)
+
+
+def count_of(words: list[str], m: Mention) -> int:
+    """The count said just before the mention: "three forks", "both pillows", "a couple of knives"."""
+    before = words[max(0, m.word - 4):m.word]
+    for w in reversed(before):
+        if w in NUMBERS:
+            plural = any(x.endswith("s") for x in words[m.word:m.word + 4])
+            return NUMBERS[w] if w != "both" or plural else 1
+    return 1
