@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from importlib import resources
+
 import pytest
+import yaml
 
 from robogpt_shared.ontology import load_ontology
-from robogpt_replan.lexicon import load_lexicon, normalize_text, split_name
+from robogpt_replan.lexicon import load_colloquial, load_lexicon, normalize_text, split_name
 
 
 @pytest.mark.parametrize(
@@ -54,3 +57,35 @@ def test_wordnet_names_join_the_aliases_and_a_shared_or_owned_name_stays_out():
     assert "frying pan" in lex["Pan"].names and "cookware" in lex["Pot"].is_a
     assert "kettle" not in lex["Pot"].names  # WordNet's pot hyponym; Kettle owns the name
     assert "chest" not in lex["Box"].names  # WordNet's box hyponym, not named with "box"
+
+
+def test_a_second_wordnet_sense_adds_names_and_a_category_of_another_type_stays_out():
+    toilet = load_lexicon()["Toilet"]
+    assert {"commode", "potty", "john", "lav"} <= set(toilet.names)  # the fixture's names and the room's
+    assert "plumbing fixture" in toilet.is_a
+    assert "stool" not in toilet.names  # Footstool is a stool in types.yaml
+    assert "pot" not in toilet.names  # the Pot owns it
+
+
+def _wordnet_words() -> set[str]:
+    """Every lemma in wordnet.yaml, in any field of any type, normalised, also with its spaces dropped."""
+    raw = yaml.safe_load(resources.files("robogpt_replan").joinpath("data", "wordnet.yaml").read_text())
+    words: set[str] = set()
+    for entry in raw.values():
+        for field in ("synonyms", "hypernyms", "broader"):
+            words.update(entry.get(field, []))
+        words.update(x for kind in entry.get("hyponyms", []) for x in kind)
+    normal = {normalize_text(w) for w in words}
+    return normal | {w.replace(" ", "") for w in normal}
+
+
+def test_every_colloquial_name_is_absent_from_wordnet_and_joins_its_type():
+    colloquial, lex = load_colloquial(), load_lexicon()
+    assert colloquial, "colloquial.yaml is empty"
+    wordnet = _wordnet_words()
+    for name, words in colloquial.items():
+        for word, note in words.items():
+            assert word not in wordnet and word.replace(" ", "") not in wordnet, f"{word} ({name}) is in WordNet's data"
+            assert note, word
+            assert word in lex[name].names
+            assert all(word not in e.names for other, e in lex.items() if other != name)

@@ -20,7 +20,11 @@ does ("toast" for bread; "coffeepot" for pot, which pulls a pot towards the kett
 thing too often.
 Its hypernyms join is_a ("cookware", "icebox"). A WordNet lemma that names another type (its split
 name or a types.yaml alias) stays out, and so does a hyponym that holds one ("coffee table book"),
-or one WordNet gives to two types ("chest": a box and a dresser).
+or one WordNet gives to two types ("chest": a box and a dresser), or one types.yaml uses as another
+type's kind or is_a ("stool", a Footstool's category, among WordNet's names of the toilet).
+
+`data/colloquial.yaml` adds, by hand, the few names people use that WordNet 3.0 does not give the
+type at all ("cooktop", "kleenex", the British "salt cellar"), each with a note of what WordNet lacks.
 """
 
 from __future__ import annotations
@@ -104,6 +108,7 @@ def _data(name: str) -> object:
 def load_lexicon() -> dict[str, TypeEntry]:
     """Every ontology type's entry, with WordNet's names; LexiconError if a file and the ontology disagree."""
     hand = load_hand_lexicon()
+    colloquial = load_colloquial()
     owned = {n: name for name, e in hand.items() for n in e.names}
     wordnet = _data("wordnet.yaml") or {}
     if not isinstance(wordnet, dict) or set(wordnet) - set(hand):
@@ -126,7 +131,12 @@ def load_lexicon() -> dict[str, TypeEntry]:
     for name, words in extra.items():
         for x in words:
             claims.setdefault(x, set()).add(name)
-    kept = {name: [x for x in words if owned.get(x, name) == name and claims[x] == {name}]
+    kinds_of: dict[str, set[str]] = {}  # a category the hand lexicon puts other types in ("stool", "basin")
+    for name, e in hand.items():
+        for c in (e.kind, *e.is_a):
+            kinds_of.setdefault(c, set()).add(name)
+    kept = {name: [x for x in words if owned.get(x, name) == name and claims[x] == {name}
+                   and kinds_of.get(x, set()) <= {name}]
             for name, words in extra.items()}
     named = {**{x: name for name, words in kept.items() for x in words}, **owned}
     out = {}
@@ -134,10 +144,31 @@ def load_lexicon() -> dict[str, TypeEntry]:
         w = wordnet.get(name) or {}
         mine = [x for x in kept.get(name, []) if x in synonyms.get(name, ()) or not any(
             other != name and f" {n} " in f" {x} " for n, other in named.items())]
-        aliases = tuple(dict.fromkeys((*e.aliases, *mine)))
+        aliases = tuple(dict.fromkeys((*e.aliases, *mine, *colloquial.get(name, {}))))
         is_a = tuple(dict.fromkeys((*e.is_a, *(normalize_text(x) for x in (*w.get("hypernyms", []),
                                                                             *w.get("broader", []))))))
         out[name] = TypeEntry(name=name, aliases=aliases, kind=e.kind, is_a=is_a, gloss=e.gloss)
+    return out
+
+
+@cache
+def load_colloquial() -> dict[str, dict[str, str]]:
+    """`data/colloquial.yaml`: type -> {name: what WordNet lacks}, hand-written names for what WordNet 3.0
+    has nothing ("cooktop", "kleenex"); tests/replan/test_lexicon.py checks each is absent from wordnet.yaml."""
+    raw = _data("colloquial.yaml") or {}
+    hand = load_hand_lexicon()
+    if not isinstance(raw, dict) or set(raw) - set(hand):
+        raise LexiconError("colloquial.yaml: expected a mapping of ontology type names")
+    out: dict[str, dict[str, str]] = {}
+    owned = {n: name for name, e in hand.items() for n in e.names}
+    for name, entries in raw.items():
+        if not isinstance(entries, dict) or not all(isinstance(v, str) and v.strip() for v in entries.values()):
+            raise LexiconError(f"colloquial.yaml: {name}: expected name: note (what WordNet lacks)")
+        words = {normalize_text(k): v.strip() for k, v in entries.items()}
+        taken = [w for w in words if owned.get(w, name) != name]
+        if taken:
+            raise LexiconError(f"colloquial.yaml: {name}: {taken} already name another type")
+        out[name] = words
     return out
 
 

@@ -8,7 +8,9 @@ Reads a WordNet 3.0 database folder (Debian's `wordnet-base` package installs on
 - the sense: the first noun sense of the type's split name ("coffee table"), else of its aliases in
   types.yaml in order, that WordNet files under artifacts, food or plants (lexicographer files
   06, 13, 20): so "Pan" is the cooking pan, not a Greek god, and "Pot" the vessel, not marijuana;
-  the nine types whose name finds another sense name their synset in SENSE below, with the reason;
+  the ten types whose name finds another sense name their synset in SENSE below, with the reason,
+  and ALSO adds a second synset where WordNet files the type's everyday names under another sense
+  (Toilet: the fixture, and the room whose names, lav and john, English gives the fixture too);
 - `synonyms`: the lemmas of that synset (refrigerator: icebox; toilet: loo, john, lavatory, ...);
 - `hyponyms`: its direct hyponyms, each synset's lemmas together (pen: [ballpoint, ballpoint pen,
   ballpen, biro], ...), so the lexicon can take a kind whole when one of its names is the type's;
@@ -40,6 +42,11 @@ SENSE = {
     "Book": 2870092,  # the physical volume; the first sense is the written work
     "Newspaper": 3822171,  # the physical paper; the first is the publication
     "HousePlant": 13083023,  # houseplant (one word in WordNet), so the rule fell to "plant": a factory
+    "Toilet": 4446521,  # the plumbing fixture (commode, potty); the first artifact sense is the room
+}
+# type -> further synsets whose names, kinds and hypernyms join the sense's, with the reason
+ALSO = {
+    "Toilet": [4446276],  # the room, which English names as the fixture: WordNet files lav, john, privy there
 }
 DEFAULT_DICT = Path("/usr/share/wordnet")
 OUT = Path(__file__).parent / "data" / "wordnet.yaml"
@@ -107,10 +114,14 @@ def build(folder: Path) -> dict[str, dict]:
         synset = wn.synset(SENSE[name]) if name in SENSE else wn.household_sense([split_name(name), *entry.aliases])
         if synset is None:
             continue
-        kinds = [wn.synset(o).lemmas for sym, o in synset.pointers if sym == "~"]
-        out[name] = {"sense": f"{synset.offset:08d} {synset.lemmas[0]}", "synonyms": synset.lemmas,
-                     "hyponyms": kinds, "hypernyms": wn.related(synset, "@"),
-                     "broader": [x for x in wn.related(synset, "@", depth=2) if x not in wn.related(synset, "@")]}
+        senses = [synset, *(wn.synset(o) for o in ALSO.get(name, []))]
+        kinds = [wn.synset(o).lemmas for s in senses for sym, o in s.pointers if sym == "~"]
+        hypernyms = list(dict.fromkeys(x for s in senses for x in wn.related(s, "@")))
+        broader = [x for s in senses for x in wn.related(s, "@", depth=2)]
+        out[name] = {"sense": " + ".join(f"{s.offset:08d} {s.lemmas[0]}" for s in senses),
+                     "synonyms": list(dict.fromkeys(x for s in senses for x in s.lemmas)),
+                     "hyponyms": kinds, "hypernyms": hypernyms,
+                     "broader": [x for x in dict.fromkeys(broader) if x not in hypernyms]}
     return out
 
 

@@ -1635,10 +1635,17 @@ Toaster:
   - toaster
 Toilet:
   broader:
+  - fixture
   - area
   hypernyms:
+  - plumbing fixture
   - room
   hyponyms:
+  - - flushless toilet
+  - - flush toilet
+    - lavatory
+  - - potty seat
+    - potty chair
   - - head
   - - public toilet
     - comfort station
@@ -1653,12 +1660,18 @@ Toilet:
     - closet
     - w.c.
     - loo
-  sense: 04446276 toilet
+  sense: 04446521 toilet + 04446276 toilet
   synonyms:
   - toilet
+  - can
+  - commode
+  - crapper
+  - pot
+  - potty
+  - stool
+  - throne
   - lavatory
   - lav
-  - can
   - john
   - privy
   - bathroom
