@@ -1,17 +1,18 @@
-"""The frames the `learned` backend's networks are trained and evaluated on, as arrays.
+"""The frames the `learned` backend's network is trained, calibrated and evaluated on, as arrays.
 
 Perception does not render them: the caller gives a `FrameSet` (or a function that builds one, called
 where the frames are needed), e.g. `robogpt train perception`, whose frames the CLI renders with the
 built-in simulator (the CLI's builders/perception_frames.py). `frame_set` stacks per-view arrays into
-one. A floor plan whose number is a multiple of 5 is held out: its frames are only ever used for
-evaluation (`is_held_out`).
+one. A floor plan whose number is a multiple of 5 is held out (`is_held_out`): its frames are never
+trained on (the unseen_dev floor plans give the validation frames, the unseen_test ones the
+evaluation frames).
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -29,13 +30,17 @@ class FrameSet:
     camera_heights: np.ndarray  # (N,) metres
     floor_plans: list[str]
     source: str = "frames given to train()"  # what made them (the weights card's `trained_on`)
+    instances: np.ndarray | None = None  # (N, H, W) int32 simulator instance ids (0: the room), for AP
+    appearance_seeds: list[int | None] = field(default_factory=list)  # per frame; None: flat colours
 
     def __len__(self) -> int:
         return len(self.rgb)
 
 
-# One view: rgb (H, W, 3) uint8, depth (H, W) metres, labels (H, W) class index, horizon, camera height, floor plan
-View = tuple[np.ndarray, np.ndarray, np.ndarray, float, float, str]
+# One view: rgb (H, W, 3) uint8, depth (H, W) metres, labels (H, W) class index, horizon, camera height,
+# floor plan; optionally then instance ids (H, W) and the appearance seed (None: flat colours)
+View = tuple
+
 
 # What train() and evaluate() take: the frames, or a function that builds them when they are needed
 FrameSource = FrameSet | Callable[[], FrameSet]
@@ -43,16 +48,20 @@ FrameSource = FrameSet | Callable[[], FrameSet]
 
 def frame_set(views: Iterable[View], *, source: str = FrameSet.source) -> FrameSet:
     """One FrameSet of the views, in their order."""
-    rgbs, depths, labels, horizons, heights, plans = [], [], [], [], [], []
-    for rgb, depth, lab, horizon, height, plan in views:
+    rgbs, depths, labels, horizons, heights, plans, insts, seeds = [], [], [], [], [], [], [], []
+    for rgb, depth, lab, horizon, height, plan, *extra in views:
         rgbs.append(rgb)
         depths.append(depth)
         labels.append(lab)
         horizons.append(horizon)
         heights.append(height)
         plans.append(plan)
+        if extra and extra[0] is not None:
+            insts.append(extra[0])
+        seeds.append(extra[1] if len(extra) > 1 else None)
     return FrameSet(np.stack(rgbs), np.stack(depths).astype(np.float32), np.stack(labels),
-                    np.array(horizons, dtype=np.float32), np.array(heights, dtype=np.float32), plans, source)
+                    np.array(horizons, dtype=np.float32), np.array(heights, dtype=np.float32), plans, source,
+                    np.stack(insts).astype(np.int32) if insts and len(insts) == len(rgbs) else None, seeds)
 
 
 def resolve(frames: FrameSource) -> FrameSet:

@@ -1,20 +1,23 @@
-"""Two small networks. Segmentation: `PixelNet`, a per-pixel MLP at the frame's full resolution
-that maps each pixel's colour (plus its Fourier features) to class logits (background + every
-ontology type); being a function of the colour alone it runs once per distinct colour of the
-frame, which is exactly the per-pixel result, at a fraction of the cost. Depth: a fully
-convolutional U-Net on 150 x 150 RGB (half the frame side) whose 75 x 75 log-depth is upsampled
-to the frame. Weights live in `weights/` as safetensors (float16), beside a JSON card.
+"""The `learned` backend's network: `PerceptionUNet`, one small U-Net on RGB (plus the camera's ray
+geometry) with two heads, per-pixel class logits (background + every ontology type) and log-depth,
+at 150 x 150 (half the frame side; the RGB is area-averaged to it, the outputs upsampled bilinearly
+to the frame). Instances are the connected components of each predicted class (instances.py).
+`robogpt train perception` trains it and writes safetensors (float16) beside a JSON card.
 
-Why a per-pixel net suffices for segmentation here: the built-in simulator's box renderer paints
-every object in a colour fixed by its type (a hash of the type name, top faces at full colour,
-sides at 0.75, no shading or blending), so on its frames a pixel's colour determines its class.
-This does not transfer to photographs or AI2-THOR images, where context is needed.
+Why one trunk for both: on two CPU cores a shared encoder–decoder halves the training and inference
+cost, and the two tasks help each other (where the floor ends is where an object starts). The
+segmentation head plays FastSAM's part and the type classifier's at once: on the textured renderer
+(robogpt_simulator.appearance) colours overlap across types, so the net must use shape and context.
 
-The depth network also sees the camera's ray geometry, which the robot knows from its pose: per
-pixel, the vertical component of the ray and the log of the planar depth at which the ray would
-meet the floor (`ray_prior`, from robogpt_shared.geometry). It predicts log-depth as a residual
-over that floor prior capped at 3 m (rays above the horizon start from 3 m), so it only has to
-learn where and by how much the scene is not floor.
+The net also sees, per pixel, the vertical component of the camera ray and the log of the planar
+depth at which the ray would meet the floor (`ray_prior`, from robogpt_shared.geometry; the robot knows
+its pitch and eye height). Depth is predicted as a residual over that floor prior capped at 3 m, so it
+only has to learn where and by how much the scene is not floor.
+
+The weights the package ships in `weights/` are still the flat-colour net (flat_colour.py: a
+per-colour MLP and a depth-only U-Net, trained on flat colours): the one PerceptionUNet run that fit
+this machine's CPU budget did not learn the textured frames (docs/perception.md), so it was not
+shipped. `load` reads either kind, by the card's `segmentation` field.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 from pathlib import Path
@@ -34,9 +38,13 @@ from torch import nn
 from torch.nn import functional as F
 
 INPUT_SIDE = 150
-WIDTHS = (12, 24, 48, 64)
+WIDTHS = (16, 32, 64, 96)
 BACKGROUND = "background"
 MIN_DEPTH, MAX_DEPTH = 0.05, 12.0
+SEG_KIND = "unet: rgb + ray prior -> class logits and log-depth, shared trunk"
+PRIOR_CHANNELS = 2
+BASE_CAP = 3.0
+PRIOR_KIND = "floor, residual base capped at 3 m"
 
 
 @cache
@@ -45,86 +53,47 @@ def classes() -> tuple[str, ...]:
     return (BACKGROUND, *sorted(load_ontology().objects))
 
 
-def _block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
+def block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
     return nn.Sequential(
         nn.Conv2d(cin, cout, 3, stride=stride, padding=1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True),
         nn.Conv2d(cout, cout, 3, padding=1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True),
     )
 
 
-class TinyUNet(nn.Module):
-    def __init__(self, out_channels: int, widths: tuple[int, ...] = WIDTHS, in_channels: int = 3) -> None:
+def _up(x: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
+    return F.interpolate(x, size=like.shape[-2:], mode="bilinear", align_corners=False)
+
+
+class PerceptionUNet(nn.Module):
+    """(N, 3 + PRIOR_CHANNELS, h, w) -> class logits (N, C, h, w) and a log-depth residual (N, 1, h, w)."""
+
+    def __init__(self, n_classes: int, widths: tuple[int, ...] = WIDTHS) -> None:
         super().__init__()
         w0, w1, w2, w3 = widths
-        self.stem = _block(in_channels, w0)  # 150
-        self.down1 = _block(w0, w1, 2)  # 75
-        self.down2 = _block(w1, w2, 2)  # 38
-        self.down3 = _block(w2, w3, 2)  # 19
-        self.up2 = _block(w3 + w2, w2)
-        self.up1 = _block(w2 + w1 + w0, w1)
-        self.head = nn.Conv2d(w1, out_channels, 1)
+        self.stem = block(3 + PRIOR_CHANNELS, w0)  # 150
+        self.down1 = block(w0, w1, 2)  # 75
+        self.down2 = block(w1, w2, 2)  # 38
+        self.down3 = block(w2, w3, 2)  # 19
+        self.up2 = block(w3 + w2, w2)
+        self.up1 = block(w2 + w1, w1)
+        self.up0 = block(w1 + w0, w0)
+        self.seg_head = nn.Conv2d(w0, n_classes, 1)
+        self.depth_head = nn.Conv2d(w0, 1, 1)
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         s0 = self.stem(x)
         s1 = self.down1(s0)
         s2 = self.down2(s1)
         s3 = self.down3(s2)
-        u2 = self.up2(torch.cat([F.interpolate(s3, size=s2.shape[-2:], mode="bilinear", align_corners=False), s2], 1))
-        u1 = F.interpolate(u2, size=s1.shape[-2:], mode="bilinear", align_corners=False)
-        u1 = self.up1(torch.cat([u1, s1, F.avg_pool2d(s0, 2, ceil_mode=True)[..., : s1.shape[-2], : s1.shape[-1]]], 1))
-        return self.head(u1)
-
-
-SEG_KIND = "pixel-mlp on colour + 5 Fourier octaves"
-PIXEL_OCTAVES = 5
-PIXEL_HIDDEN = 64
-
-
-class PixelNet(nn.Module):
-    """Class logits of single pixels from their colour: (P, 3) in [-1, 1] -> (P, classes)."""
-
-    def __init__(self, out_channels: int, hidden: int = PIXEL_HIDDEN, octaves: int = PIXEL_OCTAVES) -> None:
-        super().__init__()
-        self.octaves = octaves
-        self.mlp = nn.Sequential(nn.Linear(3 * (1 + 2 * octaves), hidden), nn.ReLU(inplace=True),
-                                 nn.Linear(hidden, hidden), nn.ReLU(inplace=True), nn.Linear(hidden, out_channels))
-
-    def features(self, x: torch.Tensor) -> torch.Tensor:
-        scaled = [x * (math.pi * 2**k) for k in range(self.octaves)]
-        return torch.cat([x, *(f(v) for v in scaled for f in (torch.sin, torch.cos))], 1)
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.mlp(self.features(x))
-
-
-def colour_codes(rgb: np.ndarray) -> np.ndarray:
-    """uint8 (..., 3) -> int64 (...) codes r << 16 | g << 8 | b."""
-    rgb = rgb.astype(np.int64)
-    return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
-
-
-def code_colours(codes: np.ndarray) -> torch.Tensor:
-    """int64 (P,) codes -> float (P, 3) colours in [-1, 1] (PixelNet's input)."""
-    rgb = np.stack([(codes >> 16) & 255, (codes >> 8) & 255, codes & 255], 1).astype(np.float32)
-    return torch.from_numpy(rgb).div(127.5).sub(1.0)
-
-
-def segment(pixel_net: PixelNet, rgb: np.ndarray) -> np.ndarray:
-    """Class index (N, H, W) int64 of every pixel of uint8 RGB (N, H, W, 3), at full resolution."""
-    unique, inverse = np.unique(colour_codes(rgb), return_inverse=True)
-    with torch.no_grad():
-        per_colour = pixel_net(code_colours(unique)).argmax(1).numpy()
-    return per_colour[inverse.reshape(rgb.shape[:-1])]
+        u2 = self.up2(torch.cat([_up(s3, s2), s2], 1))
+        u1 = self.up1(torch.cat([_up(u2, s1), s1], 1))
+        u0 = self.up0(torch.cat([_up(u1, s0), s0], 1))
+        return self.seg_head(u0), self.depth_head(u0)
 
 
 def normalise(rgb: torch.Tensor) -> torch.Tensor:
     """uint8 (N, H, W, 3) -> float (N, 3, H, W) in [-1, 1]."""
     return rgb.permute(0, 3, 1, 2).float().div(127.5).sub(1.0)
-
-
-PRIOR_CHANNELS = 2
-BASE_CAP = 3.0
-PRIOR_KIND = "floor, residual base capped at 3 m"
 
 
 @cache
@@ -144,9 +113,12 @@ def ray_prior(horizons: Sequence[float], camera_heights: Sequence[float], side: 
                                       for h, c in zip(horizons, camera_heights, strict=True)]))
 
 
-def depth_input(x: torch.Tensor, prior: torch.Tensor) -> torch.Tensor:
-    """The depth network's input: normalised RGB, the vertical ray component, the scaled floor prior."""
+def net_input(x: torch.Tensor, prior: torch.Tensor) -> torch.Tensor:
+    """The network's input: normalised RGB, the vertical ray component, the scaled floor prior."""
     return torch.cat([x, prior[:, :1], prior[:, 1:] / math.log(MAX_DEPTH)], 1)
+
+
+depth_input = net_input  # the flat-colour baseline's depth net takes the same input
 
 
 def log_depth_of(net_out: torch.Tensor, prior: torch.Tensor) -> torch.Tensor:
@@ -162,23 +134,33 @@ def default_weights_dir() -> Path:
     return Path(str(resources.files("robogpt_perception.learned").joinpath("weights")))
 
 
-def save(seg: PixelNet, depth: TinyUNet, out_dir: Path, card: dict) -> None:
+def state_of(net: nn.Module) -> dict[str, torch.Tensor]:
+    return {k: v.detach().to(torch.float16).contiguous() for k, v in net.state_dict().items()
+            if v.dtype.is_floating_point}
+
+
+def save(net: PerceptionUNet, out_dir: Path, card: dict) -> None:
     from safetensors.torch import save_file
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    for name, net in (("segmentation", seg), ("depth", depth)):
-        state = {k: v.detach().to(torch.float16).contiguous() for k, v in net.state_dict().items()
-                 if v.dtype.is_floating_point}
-        save_file(state, str(out_dir / f"{name}.safetensors"))
+    save_file(state_of(net), str(out_dir / "perception.safetensors"))
     (out_dir / "card.json").write_text(json.dumps({**card, "classes": list(classes()), "widths": list(WIDTHS),
                                                    "input_side": INPUT_SIDE, "depth_prior": PRIOR_KIND,
-                                                   "segmentation": SEG_KIND},
-                                                  indent=2) + "\n")
+                                                   "segmentation": SEG_KIND}, indent=2) + "\n")
 
 
-def load(weights_dir: Path | None = None) -> tuple[PixelNet, TinyUNet, dict]:
+def load_state(net: nn.Module, path: Path) -> nn.Module:
     from safetensors.torch import load_file
 
+    state = {k: v.float() for k, v in load_file(str(path)).items()}
+    missing, unexpected = net.load_state_dict(state, strict=False)
+    if unexpected or any(not k.endswith("num_batches_tracked") for k in missing):
+        raise ValueError(f"{path.name} does not fit the network: missing {missing}, unexpected {unexpected}")
+    return net.eval()
+
+
+def load(weights_dir: Path | None = None) -> tuple[nn.Module, nn.Module, dict]:
+    """(segmentation net, depth net, card); for PerceptionUNet weights both are the same module."""
     weights_dir = weights_dir or default_weights_dir()
     card = json.loads((weights_dir / "card.json").read_text())
     if tuple(card["classes"]) != classes():
@@ -186,38 +168,64 @@ def load(weights_dir: Path | None = None) -> tuple[PixelNet, TinyUNet, dict]:
     if card.get("depth_prior") != PRIOR_KIND:
         raise ValueError(f"the weights were trained with depth prior {card.get('depth_prior')!r}, "
                          f"not {PRIOR_KIND!r}: retrain")
+    from robogpt_perception.learned import flat_colour
+
+    if card.get("segmentation") == flat_colour.SEG_KIND:
+        seg, depth = flat_colour.load_nets(weights_dir, card)
+        return seg, depth, card
     if card.get("segmentation") != SEG_KIND:
         raise ValueError(f"the weights hold segmentation {card.get('segmentation')!r}, not {SEG_KIND!r}: retrain")
-    nets = []
-    for name in ("segmentation", "depth"):
-        net = PixelNet(len(classes())) if name == "segmentation" else TinyUNet(1, tuple(card["widths"]), 3 + PRIOR_CHANNELS)
-        state = {k: v.float() for k, v in load_file(str(weights_dir / f"{name}.safetensors")).items()}
-        missing, unexpected = net.load_state_dict(state, strict=False)
-        if unexpected or any(not k.endswith("num_batches_tracked") for k in missing):
-            raise ValueError(f"{name} weights do not fit the network: missing {missing}, unexpected {unexpected}")
-        nets.append(net.eval())
-    return nets[0], nets[1], card
+    net = load_state(PerceptionUNet(len(classes()), tuple(card["widths"])), weights_dir / "perception.safetensors")
+    return net, net, card
 
 
-@torch.no_grad()
-def predict(seg: PixelNet, depth: TinyUNet, rgb: torch.Tensor, out_hw: tuple[int, int],
-            horizons: Sequence[float], camera_heights: Sequence[float]) -> tuple[torch.Tensor, torch.Tensor]:
-    """Class index (N, H, W) and depth in metres (N, H, W) at `out_hw` for uint8 RGB (N, h, w, 3)
-    seen with these camera horizons (degrees) and eye heights (metres)."""
-    labels = torch.from_numpy(segment(seg, rgb.numpy()))  # at the frame's own resolution
-    if tuple(labels.shape[-2:]) != tuple(out_hw):
-        labels = F.interpolate(labels[:, None].float(), size=out_hw, mode="nearest")[:, 0].long()
-    return labels, predict_depth(depth, rgb, out_hw, horizons, camera_heights)
+@dataclass
+class Prediction:
+    labels: torch.Tensor  # (N, H, W) int64 class index
+    confidence: torch.Tensor  # (N, H, W) float: the softmax probability of the chosen class
+    depth: torch.Tensor  # (N, H, W) metres
 
 
-@torch.no_grad()
-def predict_depth(depth: TinyUNet, rgb: torch.Tensor, out_hw: tuple[int, int], horizons: Sequence[float],
-                  camera_heights: Sequence[float]) -> torch.Tensor:
-    """Depth in metres (N, H, W) at `out_hw` for uint8 RGB (N, h, w, 3)."""
+def _inputs(rgb: torch.Tensor, horizons: Sequence[float], camera_heights: Sequence[float]) -> torch.Tensor:
     x = normalise(rgb)
     if x.shape[-2:] != (INPUT_SIDE, INPUT_SIDE):
         x = F.interpolate(x, size=(INPUT_SIDE, INPUT_SIDE), mode="area")
-    prior = ray_prior(horizons, camera_heights)
-    log_depth = log_depth_of(depth(depth_input(x, prior)), prior)[:, None]
-    log_depth = F.interpolate(log_depth, size=out_hw, mode="bilinear", align_corners=False)[:, 0]
+    return x, ray_prior(horizons, camera_heights)
+
+
+def _to_metres(log_depth: torch.Tensor, out_hw: tuple[int, int]) -> torch.Tensor:
+    log_depth = F.interpolate(log_depth[:, None], size=out_hw, mode="bilinear", align_corners=False)[:, 0]
     return log_depth.exp().clamp(MIN_DEPTH, MAX_DEPTH)
+
+
+@torch.no_grad()
+def infer(seg: nn.Module, depth: nn.Module, rgb: torch.Tensor, out_hw: tuple[int, int],
+          horizons: Sequence[float], camera_heights: Sequence[float]) -> Prediction:
+    """Classes, their confidence and depth at `out_hw` for uint8 RGB (N, h, w, 3) seen with these
+    camera horizons (degrees) and eye heights (metres)."""
+    if not isinstance(seg, PerceptionUNet):
+        from robogpt_perception.learned import flat_colour
+
+        return flat_colour.infer(seg, depth, rgb, out_hw, horizons, camera_heights)
+    x, prior = _inputs(rgb, horizons, camera_heights)
+    logits, residual = seg(net_input(x, prior))
+    probs = F.interpolate(logits, size=out_hw, mode="bilinear", align_corners=False).softmax(1)
+    confidence, labels = probs.max(1)
+    return Prediction(labels, confidence, _to_metres(log_depth_of(residual, prior), out_hw))
+
+
+def predict(seg: nn.Module, depth: nn.Module, rgb: torch.Tensor, out_hw: tuple[int, int],
+            horizons: Sequence[float], camera_heights: Sequence[float]) -> tuple[torch.Tensor, torch.Tensor]:
+    """Class index (N, H, W) and depth in metres (N, H, W) at `out_hw` (see `infer`)."""
+    p = infer(seg, depth, rgb, out_hw, horizons, camera_heights)
+    return p.labels, p.depth
+
+
+@torch.no_grad()
+def predict_depth(depth: nn.Module, rgb: torch.Tensor, out_hw: tuple[int, int], horizons: Sequence[float],
+                  camera_heights: Sequence[float]) -> torch.Tensor:
+    """Depth in metres (N, H, W) at `out_hw` for uint8 RGB (N, h, w, 3)."""
+    x, prior = _inputs(rgb, horizons, camera_heights)
+    out = depth(net_input(x, prior))
+    residual = out[1] if isinstance(out, tuple) else out
+    return _to_metres(log_depth_of(residual, prior), out_hw)

@@ -1,12 +1,18 @@
-"""Train the `learned` backend's two networks on the frames given (`robogpt train perception` renders
-them with the built-in simulator: the CLI's builders/perception_frames.py).
+"""Train the `learned` backend's network (model.PerceptionUNet) on the frames given
+(`robogpt train perception` renders them with the built-in simulator: the CLI's
+builders/perception_frames.py), then calibrate the confirmed-inventory threshold on validation frames.
 
-Segmentation first: PixelNet on the distinct colours of the training pixels (train_pixel_net,
-a few seconds). Depth: random 96 x 96 crops (and left-right flips) of 150 x 150 frames, batch 16, Adam; the learning rate
-warms up over the first 5% and then follows a cosine to zero over the run's progress, progress
-being the larger of steps done / steps planned and time spent / `minutes`, so a run cut short by
-its time budget still ends annealed; L1 on log-depth (the depth net sees the frame's floor prior, model.py). CPU, one thread
-by default. The result is written as safetensors + card.json (see model.py).
+Each step: a batch of `batch` frames (150 x 150), each cut to a random `crop` x `crop` window and
+flipped left-right half the time; loss = class-balanced cross-entropy (`balanced_weights`) + L1 on
+log-depth, Adam. The learning rate warms up over the first 5% and then follows a cosine to zero over
+the run's progress, progress being the larger of steps done / steps planned and time spent / `minutes`,
+so a run cut short by its time budget still ends annealed. CPU, `threads` threads.
+
+Seeded: the initial weights by `seed`, the batches and crops of step s by (seed, s), so two runs on the
+same frames see the same data in the same order (the learning rate is the same too when the step
+count, not the time budget, ends the run). Resumable: every `checkpoint_every` steps, and at the end,
+the weights, the optimiser's state, the step and the time spent go to `checkpoint`; `resume=True`
+continues from there. The result is written as safetensors + card.json (see model.py).
 """
 
 from __future__ import annotations
@@ -19,18 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
-from robogpt_perception.learned.data import FrameSet, FrameSource, resolve
+from robogpt_perception.learned.data import FrameSource, resolve
 from robogpt_perception.learned.model import (
     MIN_DEPTH,
-    PRIOR_CHANNELS,
-    PixelNet,
-    TinyUNet,
+    PerceptionUNet,
     classes,
-    code_colours,
-    colour_codes,
-    depth_input,
     log_depth_of,
-    load,
+    net_input,
     normalise,
     ray_prior,
     save,
@@ -40,19 +41,20 @@ from robogpt_perception.learned.model import (
 @dataclass(frozen=True)
 class TrainConfig:
     # how the caller builds the training frames (recorded in the weights card; train() takes the frames)
+    appearance: str = "textured"
+    flat_every: int = 6  # every 6th training world flat, so the net also serves the flat default
     views_per_world: int = 3
-    epochs: int = 10
-    minutes: float = 15.0
-    batch: int = 16
-    crop: int = 96
-    lr: float = 3e-3
-    seed: int = 0
-    threads: int = 1
     max_worlds: int | None = None
-    pixel_steps: int = 3000
-    pixel_lr: float = 3e-3
-    pixel_jitter: int = 4  # colour levels of uniform noise on PixelNet's training colours
-    pixel_copies: int = 8  # jittered copies of every colour per step
+    # the optimisation
+    epochs: int = 8
+    minutes: float = 35.0
+    batch: int = 8
+    crop: int = 80
+    lr: float = 3e-3
+    depth_weight: float = 1.0
+    seed: int = 0
+    threads: int = 2
+    checkpoint_every: int = 100
 
 
 def balanced_weights(labels: np.ndarray, n_classes: int, cap: float = 10.0):
@@ -73,137 +75,92 @@ def learning_rate(peak: float, progress: float, warmup: float = 0.05) -> float:
     return peak * 0.5 * (1 + math.cos(math.pi * min((progress - warmup) / (1 - warmup), 1.0)))
 
 
-def colour_table(rgb: np.ndarray, labels: np.ndarray, n_classes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every distinct (colour code, class) pair of the frames, with its pixel count."""
-    pairs, counts = np.unique(colour_codes(rgb).ravel() * n_classes + labels.ravel(), return_counts=True)
-    return pairs // n_classes, pairs % n_classes, counts
-
-
-def train_pixel_net(rgb: np.ndarray, labels: np.ndarray, cfg: TrainConfig, log: Callable[[str], None]) -> tuple:
-    """Fit PixelNet on the training pixels. A pixel's input is its colour alone, so the pixels
-    collapse to their distinct (colour, class) pairs; each pair's loss is weighted by its pixel
-    count times the class-balancing weight, mixed half and half with a uniform weight per pair so
-    rare colours are learnt too. Every step sees `pixel_copies` copies of each colour, each moved by
-    uniform integer noise of up to `pixel_jitter` levels per channel (the renderer's colours of
-    different classes are at least 3 levels apart), so colours a little off still classify.
-    Full batch, Adam, cosine schedule."""
+def train(out_dir: Path, frames: FrameSource, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print,
+          *, checkpoint: Path | None = None, resume: bool = False,
+          calibrate: Callable[[PerceptionUNet], dict] | None = None) -> dict:
+    """Train on `frames` (a FrameSet, or a function building one: the time it takes counts against
+    `cfg.minutes`) and write the weights to `out_dir`. `calibrate(net)` (e.g. the confirm threshold on
+    validation frames, evaluate.calibrate_confirm) returns a dict stored in the card under `calibration`."""
     import torch
     from torch.nn import functional as F
-
-    n = len(classes())
-    codes, cls, counts = colour_table(rgb, labels, n)
-    class_weight = balanced_weights(labels, n).numpy()
-    w = counts * class_weight[cls]
-    w = 0.5 * w / w.sum() + 0.5 / len(w)
-    x, y, w = code_colours(codes), torch.from_numpy(cls.astype(np.int64)), torch.tensor(w, dtype=torch.float32)
-    copies = max(cfg.pixel_copies, 1)
-    xr, yr, wr = x.repeat(copies, 1), y.repeat(copies), w.repeat(copies) / copies
-    net = PixelNet(n)
-    opt = torch.optim.Adam(net.parameters(), lr=cfg.pixel_lr)
-    loss = torch.tensor(0.0)
-    for step in range(cfg.pixel_steps):
-        for group in opt.param_groups:
-            group["lr"] = learning_rate(cfg.pixel_lr, step / cfg.pixel_steps)
-        xj = xr
-        if cfg.pixel_jitter > 0:
-            xj = xr + torch.randint(-cfg.pixel_jitter, cfg.pixel_jitter + 1, xr.shape).float() / 127.5
-        loss = (F.cross_entropy(net(xj), yr, reduction="none") * wr).sum()
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-    with torch.no_grad():
-        fit = float((net(x).argmax(1) == y).float().mean())
-    log(f"pixel net: {len(codes)} distinct colours of {len(np.unique(cls))} classes, "
-        f"weighted ce {float(loss.detach()):.4f}, colours fitted {fit:.3f}")
-    return net.eval(), {"colours": len(codes), "classes_seen": int(len(np.unique(cls))),
-                        "steps": cfg.pixel_steps, "weighted_ce": round(float(loss.detach()), 5), "colours_fitted": fit}
-
-
-def train(out_dir: Path, frames: FrameSource, cfg: TrainConfig = TrainConfig(), log: Callable[[str], None] = print,
-          keep_depth: Path | None = None) -> dict:
-    """Train both networks on `frames` (a FrameSet, or a function building one: it is called after
-    the `keep_depth` weights load, and the time it takes counts against `cfg.minutes`) and write them
-    to `out_dir`. With `keep_depth` (a weights folder), only PixelNet is trained; the depth net and
-    its training record are taken from that folder."""
-    import torch
 
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     start = time.perf_counter()
-    kept = None
-    if keep_depth is not None:
-        _, kept_depth, kept = load(keep_depth)  # fails early on weights of another layout
     data = resolve(frames)
-    log(f"rendered {len(data)} training frames from {len(set(data.floor_plans))} floor plans "
-        f"in {time.perf_counter() - start:.0f} s")
-    t = time.perf_counter()
-    seg, pixel_card = train_pixel_net(data.rgb, data.labels, cfg, log)
-    log(f"pixel net trained in {time.perf_counter() - t:.0f} s")
-    if kept is not None:
-        card = {**{k: v for k, v in kept.items() if k not in ("eval", "classes", "widths", "input_side",
-                                                             "depth_prior", "segmentation")},
-                "pixel_net": {**pixel_card, "config": asdict(cfg), "seconds": round(time.perf_counter() - start)},
-                "depth_kept_from": str(keep_depth)}
-        save(seg.eval(), kept_depth.eval(), out_dir, card)
-        log(f"wrote {out_dir} (depth net kept from {keep_depth})")
-        return card
-    depth, step, history = train_depth_net(data, cfg, log, start)
-    card = {"trained_on": data.source,
-            "train_frames": len(data), "train_floor_plans": len(set(data.floor_plans)), "steps": step,
-            "seconds": round(time.perf_counter() - start), "config": asdict(cfg), "pixel_net": pixel_card,
-            "history": history}
-    save(seg.eval(), depth.eval(), out_dir, card)
-    log(f"wrote {out_dir}")
-    return card
+    render_s = time.perf_counter() - start
+    log(f"rendered {len(data)} training frames from {len(set(data.floor_plans))} floor plans in {render_s:.0f} s")
+    n_cls = len(classes())
+    net = PerceptionUNet(n_cls)
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    step, spent, history = 0, 0.0, []
+    if resume and checkpoint is not None and checkpoint.exists():
+        state = torch.load(checkpoint, weights_only=False)
+        if state["config"] != asdict(cfg):
+            raise ValueError(f"the checkpoint {checkpoint} was made with another config: {state['config']}")
+        net.load_state_dict(state["net"])
+        opt.load_state_dict(state["opt"])
+        step, spent, history = state["step"], state["seconds"], state["history"]
+        log(f"resumed from {checkpoint} at step {step} ({spent:.0f} s of training spent)")
 
-
-def train_depth_net(data: FrameSet, cfg: TrainConfig, log: Callable[[str], None], start: float) -> tuple:
-    """The depth U-Net on random crops of the frames, within what is left of `cfg.minutes` since `start`."""
-    import torch
+    def save_checkpoint() -> None:
+        if checkpoint is not None:
+            checkpoint.parent.mkdir(parents=True, exist_ok=True)
+            torch.save({"net": net.state_dict(), "opt": opt.state_dict(), "step": step, "config": asdict(cfg),
+                        "seconds": spent + time.perf_counter() - t0, "history": history}, checkpoint)
 
     rgb = torch.from_numpy(data.rgb)
+    labels = torch.from_numpy(data.labels.astype(np.int64))
     log_depth = torch.from_numpy(np.log(np.maximum(data.depth, MIN_DEPTH)))
     prior_all = ray_prior(data.horizons, data.camera_heights, data.rgb.shape[1])
-    depth = TinyUNet(1, in_channels=3 + PRIOR_CHANNELS)
-    opt = torch.optim.Adam(depth.parameters(), lr=cfg.lr)
-    steps_per_epoch = math.ceil(len(data) / cfg.batch)
-    total = steps_per_epoch * cfg.epochs
-    rng = np.random.default_rng(cfg.seed)
+    class_weight = balanced_weights(data.labels, n_cls)
     side = data.rgb.shape[1]
-    train_start = time.perf_counter()
-    budget = max(cfg.minutes * 60 - (train_start - start), 1.0)
-    step = 0
-    progress = 0.0
-    history = []
-    for epoch in range(cfg.epochs):
-        order = rng.permutation(len(data))
-        depth_sum = 0.0
-        for b in range(steps_per_epoch):
-            idx = torch.from_numpy(order[b * cfg.batch:(b + 1) * cfg.batch])
-            r0, c0 = (int(v) * 2 for v in rng.integers(0, (side - cfg.crop) // 2 + 1, 2))  # even: outputs align
-            sl = (idx, slice(r0, r0 + cfg.crop), slice(c0, c0 + cfg.crop))
-            x = normalise(rgb[sl])
-            prior = prior_all[idx][..., sl[1], sl[2]]
-            z = log_depth[sl][:, ::2, ::2]
-            if rng.random() < 0.5:
-                x, prior, z = x.flip(-1), prior.flip(-1), z.flip(-1)
-            depth_loss = (log_depth_of(depth(depth_input(x, prior)), prior) - z).abs().mean()
-            progress = max(step / total, (time.perf_counter() - train_start) / budget)
-            for group in opt.param_groups:
-                group["lr"] = learning_rate(cfg.lr, progress)
-            opt.zero_grad()
-            depth_loss.backward()
-            opt.step()
-            step += 1
-            depth_sum += float(depth_loss.detach())
-            if progress >= 1.0:
-                break
-        n = b + 1
-        history.append({"epoch": epoch + 1, "steps": n, "log_depth_l1": round(depth_sum / n, 4)})
-        log(f"epoch {epoch + 1}: log-depth L1 {depth_sum / n:.3f}  "
-            f"({time.perf_counter() - start:.0f} s)")
+    per_epoch = math.ceil(len(data) / cfg.batch)
+    total = per_epoch * cfg.epochs
+    budget = max(cfg.minutes * 60 - render_s, 1.0)
+    t0 = time.perf_counter()
+    net.train()
+    sums = np.zeros(2)
+    while step < total:
+        epoch, b = divmod(step, per_epoch)
+        order = np.random.default_rng([cfg.seed, epoch]).permutation(len(data))
+        rng = np.random.default_rng([cfg.seed, epoch, b])
+        idx = torch.from_numpy(order[b * cfg.batch:(b + 1) * cfg.batch])
+        r0, c0 = (int(v) for v in rng.integers(0, side - cfg.crop + 1, 2))
+        sl = (idx, slice(r0, r0 + cfg.crop), slice(c0, c0 + cfg.crop))
+        x, prior, y, z = normalise(rgb[sl]), prior_all[idx][..., sl[1], sl[2]], labels[sl], log_depth[sl]
+        if rng.random() < 0.5:
+            x, prior, y, z = x.flip(-1), prior.flip(-1), y.flip(-1), z.flip(-1)
+        logits, residual = net(net_input(x, prior))
+        seg_loss = F.cross_entropy(logits, y, weight=class_weight)
+        depth_loss = (log_depth_of(residual, prior) - z).abs().mean()
+        progress = max(step / total, (spent + time.perf_counter() - t0) / budget)
+        for group in opt.param_groups:
+            group["lr"] = learning_rate(cfg.lr, progress)
+        opt.zero_grad()
+        (seg_loss + cfg.depth_weight * depth_loss).backward()
+        opt.step()
+        step += 1
+        sums += (float(seg_loss.detach()), float(depth_loss.detach()))
+        if step % cfg.checkpoint_every == 0 or step == total or progress >= 1.0:
+            n = (step - 1) % cfg.checkpoint_every + 1
+            history.append({"step": step, "ce": round(sums[0] / n, 4), "log_depth_l1": round(sums[1] / n, 4),
+                            "seconds": round(spent + time.perf_counter() - t0)})
+            log(f"step {step}/{total}: ce {sums[0] / n:.3f}  log-depth L1 {sums[1] / n:.3f}  "
+                f"({spent + time.perf_counter() - t0:.0f} s)")
+            sums[:] = 0
+            save_checkpoint()
         if progress >= 1.0:
-            if step < total:
-                log("time budget reached")
+            log("time budget reached")
             break
-    return depth, step, history
+    seconds = spent + time.perf_counter() - t0
+    net.eval()
+    card = {"trained_on": data.source, "train_frames": len(data), "train_floor_plans": len(set(data.floor_plans)),
+            "steps": step, "planned_steps": total, "train_seconds": round(seconds), "render_seconds": round(render_s),
+            "config": asdict(cfg), "history": history}
+    if calibrate is not None:
+        card["calibration"] = calibrate(net)
+        log(f"calibration: {card['calibration']}")
+    save(net, out_dir, card)
+    log(f"wrote {out_dir}")
+    return card
