@@ -1,9 +1,10 @@
 """The `ultralytics` backend: a user-given ultralytics segmentation checkpoint (YOLOv8-seg, YOLO11-seg,
-FastSAM) exported to TorchScript, run with torch alone (ultralytics is not imported; yolo_decode
-does its pre- and post-processing).
+FastSAM) exported to TorchScript or ONNX, run with torch or onnxruntime alone (ultralytics is not
+imported; yolo_decode does its pre- and post-processing).
 
 The checkpoint is `model.export(format="torchscript")`'s *.torchscript file, whose `config.txt`
-extra file carries ultralytics' metadata (`names`, `imgsz`, `stride`, `task`). Class names become
+extra file carries ultralytics' metadata (`names`, `imgsz`, `stride`, `task`), or
+`model.export(format="onnx")`'s *.onnx file, which carries the same keys in its metadata_props. Class names become
 ontology types by `robogpt_shared.ontology.canonical_type` ("dining table" -> DiningTable), or by a
 label map (PERCEPTION_ULTRALYTICS_LABELS, JSON `{class name or index: ontology type or null}`,
 null drops the class); classes that map to no type are dropped (COCO's "person"). A checkpoint
@@ -20,6 +21,7 @@ A missing or unusable checkpoint does not stop the service: `/readyz` stays 503 
 
 from __future__ import annotations
 
+import ast
 import json
 import threading
 from pathlib import Path
@@ -40,12 +42,29 @@ DepthSource = Literal["auto", "frame", "learned"]
 
 
 def read_metadata(extra: str) -> dict:
+    """A TorchScript export's metadata: its config.txt extra file, a JSON object."""
     try:
         meta = json.loads(extra)
     except json.JSONDecodeError as exc:
         raise InvalidCheckpoint("the checkpoint's config.txt is not JSON", detail={"error": str(exc)}) from exc
     if not isinstance(meta, dict):
         raise InvalidCheckpoint("the checkpoint's config.txt is not a JSON object")
+    return check_metadata(meta)
+
+
+def read_onnx_metadata(props: dict[str, str]) -> dict:
+    """An ONNX export's metadata: ultralytics writes each key as the str() of a Python value into the
+    model's metadata_props ("names": "{0: 'person', ...}", "imgsz": "[640, 640]")."""
+    meta: dict = {}
+    for key, text in props.items():
+        try:
+            meta[key] = ast.literal_eval(text)
+        except (ValueError, SyntaxError):
+            meta[key] = text  # a plain string ("segment", a date, a licence)
+    return check_metadata(meta)
+
+
+def check_metadata(meta: dict) -> dict:
     names = meta.get("names")
     if isinstance(names, list):
         names = dict(enumerate(names))
@@ -136,31 +155,15 @@ class UltralyticsBackend(PerceptionBackend):
 
         torch.set_num_threads(self.threads)
         if not self.model_path:
-            raise CheckpointNotFound("the ultralytics backend needs PERCEPTION_ULTRALYTICS_MODEL (a *.torchscript file)")
+            raise CheckpointNotFound("the ultralytics backend needs PERCEPTION_ULTRALYTICS_MODEL "
+                                     "(a *.torchscript or *.onnx file)")
         path = Path(self.model_path)
         if not path.is_file():
             raise CheckpointNotFound(f"no checkpoint at {self.model_path!r}", detail={"path": self.model_path})
-        if path.suffix == ".onnx":
-            raise InvalidCheckpoint("ONNX checkpoints are not supported: export with format='torchscript'",
-                                    detail={"path": self.model_path})
-        extra = {"config.txt": ""}
-        try:
-            model = torch.jit.load(str(path), map_location="cpu", _extra_files=extra).eval()
-        except Exception as exc:  # torch raises RuntimeError or others on a file that is not TorchScript
-            raise InvalidCheckpoint(f"{self.model_path!r} is not a TorchScript file",
-                                    detail={"path": self.model_path, "error": str(exc)[:300]}) from exc
-        if not extra["config.txt"]:
-            raise InvalidCheckpoint("the checkpoint has no ultralytics metadata (config.txt extra file)",
-                                    detail={"path": self.model_path})
-        meta = read_metadata(extra["config.txt"].decode() if isinstance(extra["config.txt"], bytes)
-                             else extra["config.txt"])
+        model, meta = _load_onnx(path, self.threads) if path.suffix == ".onnx" else _load_torchscript(path)
         label_map = read_label_map(self.labels_path) if self.labels_path else None
         self.names, self.imgsz, self.end2end = meta["names"], meta["imgsz"], meta["end2end"]
         self.types = class_types(self.names, label_map)
-        try:
-            self.dtype = next(model.parameters()).dtype
-        except StopIteration:
-            self.dtype = torch.float32
         self._model = model
         self._run(torch.zeros((1, 3, *self.imgsz)))  # checks the output layout
         if self.depth_source != "frame":
@@ -177,7 +180,7 @@ class UltralyticsBackend(PerceptionBackend):
 
         with torch.inference_mode():
             try:
-                out = self._model(x.to(self.dtype))
+                out = self._model(x)
             except Exception as exc:
                 raise InvalidCheckpoint("the checkpoint failed on an input of its imgsz",
                                         detail={"imgsz": list(self.imgsz), "error": str(exc)[:300]}) from exc
@@ -246,6 +249,59 @@ class UltralyticsBackend(PerceptionBackend):
             rgb = torch.from_numpy(np.ascontiguousarray(frame.rgb))[None]
             return predict_depth(self._depth_net, rgb, frame.rgb.shape[:2], [frame.pose.horizon],
                                  [frame.pose.camera_height])[0].numpy()
+
+
+def _load_torchscript(path: Path):
+    """`model.export(format="torchscript")`: the module, run in its own dtype, and config.txt's metadata."""
+    import torch
+
+    extra = {"config.txt": ""}
+    try:
+        module = torch.jit.load(str(path), map_location="cpu", _extra_files=extra).eval()
+    except Exception as exc:  # torch raises RuntimeError or others on a file that is not TorchScript
+        raise InvalidCheckpoint(f"{str(path)!r} is not a TorchScript file",
+                                detail={"path": str(path), "error": str(exc)[:300]}) from exc
+    if not extra["config.txt"]:
+        raise InvalidCheckpoint("the checkpoint has no ultralytics metadata (config.txt extra file)",
+                                detail={"path": str(path)})
+    text = extra["config.txt"]
+    meta = read_metadata(text.decode() if isinstance(text, bytes) else text)
+    try:
+        dtype = next(module.parameters()).dtype
+    except StopIteration:
+        dtype = torch.float32
+    return (lambda x: module(x.to(dtype))), meta
+
+
+def _load_onnx(path: Path, threads: int):
+    """`model.export(format="onnx")`, run by onnxruntime on the CPU: its outputs as torch tensors."""
+    import torch
+
+    try:
+        import onnxruntime as ort
+    except ImportError as exc:
+        raise InvalidCheckpoint("an ONNX checkpoint needs onnxruntime: pip install 'robogpt-perception[ultralytics]'",
+                                detail={"path": str(path)}) from exc
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = options.inter_op_num_threads = threads
+    try:
+        session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    except Exception as exc:  # onnxruntime raises its own errors on a file that is not an ONNX model
+        raise InvalidCheckpoint(f"{str(path)!r} is not an ONNX model",
+                                detail={"path": str(path), "error": str(exc)[:300]}) from exc
+    props = session.get_modelmeta().custom_metadata_map
+    if not props:
+        raise InvalidCheckpoint("the checkpoint has no ultralytics metadata (the ONNX model's metadata_props)",
+                                detail={"path": str(path)})
+    meta = read_onnx_metadata(props)
+    feed = session.get_inputs()[0]
+    half = feed.type == "tensor(float16)"
+
+    def run(x):
+        x = x.numpy().astype(np.float16 if half else np.float32)
+        return tuple(torch.from_numpy(np.asarray(o, dtype=np.float32)) for o in session.run(None, {feed.name: x}))
+
+    return run, meta
 
 
 def create(*, weights_dir: Path | None = None, threads: int = 1,
