@@ -63,9 +63,9 @@ def test_noise_does_not_change_the_plan(robo: RoboBackend, text: str) -> None:
 
 def test_courtesy_is_not_a_second_sentence() -> None:
     # the template prior is fused into one-sentence goals only; "Thank you!" is no second one
-    assert RoboModel._inputs("Hi robot, could you please put the apple away? Thank you so much!", None, True) == (
+    assert RoboModel._inputs("Hi robot, could you please put the apple away? Thank you so much!", None) == (
         "put the apple away?", None, True)
-    assert RoboModel._inputs("The fridge is broken. Put the apple away.", None, True)[2] is False
+    assert RoboModel._inputs("The fridge is broken. Put the apple away.", None)[2] is False
 
 
 # ALFRED valid_seen goals whose plan, wrapped in courtesy, was the decoder's alone before
