@@ -8,6 +8,8 @@ Why one trunk for both: on two CPU cores a shared encoder–decoder halves the t
 cost, and the two tasks help each other (where the floor ends is where an object starts). The
 segmentation head plays FastSAM's part and the type classifier's at once: on the textured renderer
 (robogpt_simulator.appearance) colours overlap across types, so the net must use shape and context.
+The class head is a 3 x 3 conv (HEAD_WIDTH channels, on the last two decoder levels) before the 1 x 1
+logits, not a 1 x 1 conv on 16 channels for 119 classes.
 
 The net also sees, per pixel, the vertical component of the camera ray and the log of the planar
 depth at which the ray would meet the floor (`ray_prior`, from robogpt_shared.geometry; the robot knows
@@ -15,7 +17,7 @@ its pitch and eye height). Depth is predicted as a residual over that floor prio
 only has to learn where and by how much the scene is not floor.
 
 The weights the package ships in `weights/` are still the flat-colour net (flat_colour.py: a
-per-colour MLP and a depth-only U-Net, trained on flat colours): the one PerceptionUNet run that fit
+per-colour MLP and a depth-only U-Net, trained on flat colours): the two PerceptionUNet runs that fit
 this machine's CPU budget did not learn the textured frames (docs/perception.md), so it was not
 shipped. `load` reads either kind, by the card's `segmentation` field.
 """
@@ -39,9 +41,10 @@ from torch.nn import functional as F
 
 INPUT_SIDE = 150
 WIDTHS = (16, 32, 64, 96)
+HEAD_WIDTH = 48  # the class head's hidden channels (a 3 x 3 conv before the 1 x 1 logits)
 BACKGROUND = "background"
 MIN_DEPTH, MAX_DEPTH = 0.05, 12.0
-SEG_KIND = "unet: rgb + ray prior -> class logits and log-depth, shared trunk"
+SEG_KIND = "unet: rgb + ray prior -> class logits (3x3 head) and log-depth, shared trunk"
 PRIOR_CHANNELS = 2
 BASE_CAP = 3.0
 PRIOR_KIND = "floor, residual base capped at 3 m"
@@ -67,7 +70,7 @@ def _up(x: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
 class PerceptionUNet(nn.Module):
     """(N, 3 + PRIOR_CHANNELS, h, w) -> class logits (N, C, h, w) and a log-depth residual (N, 1, h, w)."""
 
-    def __init__(self, n_classes: int, widths: tuple[int, ...] = WIDTHS) -> None:
+    def __init__(self, n_classes: int, widths: tuple[int, ...] = WIDTHS, head_width: int = HEAD_WIDTH) -> None:
         super().__init__()
         w0, w1, w2, w3 = widths
         self.stem = block(3 + PRIOR_CHANNELS, w0)  # 150
@@ -77,7 +80,9 @@ class PerceptionUNet(nn.Module):
         self.up2 = block(w3 + w2, w2)
         self.up1 = block(w2 + w1, w1)
         self.up0 = block(w1 + w0, w0)
-        self.seg_head = nn.Conv2d(w0, n_classes, 1)
+        self.seg_head = nn.Sequential(
+            nn.Conv2d(w0 + w1, head_width, 3, padding=1, bias=False), nn.BatchNorm2d(head_width), nn.ReLU(inplace=True),
+            nn.Conv2d(head_width, n_classes, 1))
         self.depth_head = nn.Conv2d(w0, 1, 1)
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -88,7 +93,7 @@ class PerceptionUNet(nn.Module):
         u2 = self.up2(torch.cat([_up(s3, s2), s2], 1))
         u1 = self.up1(torch.cat([_up(u2, s1), s1], 1))
         u0 = self.up0(torch.cat([_up(u1, s0), s0], 1))
-        return self.seg_head(u0), self.depth_head(u0)
+        return self.seg_head(torch.cat([u0, _up(u1, u0)], 1)), self.depth_head(u0)
 
 
 def normalise(rgb: torch.Tensor) -> torch.Tensor:
@@ -145,6 +150,7 @@ def save(net: PerceptionUNet, out_dir: Path, card: dict) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     save_file(state_of(net), str(out_dir / "perception.safetensors"))
     (out_dir / "card.json").write_text(json.dumps({**card, "classes": list(classes()), "widths": list(WIDTHS),
+                                                   "head_width": HEAD_WIDTH,
                                                    "input_side": INPUT_SIDE, "depth_prior": PRIOR_KIND,
                                                    "segmentation": SEG_KIND}, indent=2) + "\n")
 
@@ -175,7 +181,7 @@ def load(weights_dir: Path | None = None) -> tuple[nn.Module, nn.Module, dict]:
         return seg, depth, card
     if card.get("segmentation") != SEG_KIND:
         raise ValueError(f"the weights hold segmentation {card.get('segmentation')!r}, not {SEG_KIND!r}: retrain")
-    net = load_state(PerceptionUNet(len(classes()), tuple(card["widths"])), weights_dir / "perception.safetensors")
+    net = load_state(PerceptionUNet(len(classes()), tuple(card["widths"]), card.get("head_width", HEAD_WIDTH)), weights_dir / "perception.safetensors")
     return net, net, card
 
 

@@ -2,8 +2,9 @@
 (`robogpt train perception` renders them with the built-in simulator: the CLI's
 builders/perception_frames.py), then calibrate the confirmed-inventory threshold on validation frames.
 
-Each step: a batch of `batch` frames (150 x 150), each cut to a random `crop` x `crop` window and
-flipped left-right half the time; loss = class-balanced cross-entropy (`balanced_weights`) + L1 on
+Each step: a batch of `batch` frames (150 x 150), each cut to its own `crop` x `crop` window (with
+probability `focus` centred, give or take a quarter crop, on a random object pixel, else uniform:
+`crop_origin`) and flipped left-right half the time; loss = class-balanced cross-entropy (`balanced_weights`) + L1 on
 log-depth, Adam. The learning rate warms up over the first 5% and then follows a cosine to zero over
 the run's progress, progress being the larger of steps done / steps planned and time spent / `minutes`,
 so a run cut short by its time budget still ends annealed. CPU, `threads` threads.
@@ -50,7 +51,8 @@ class TrainConfig:
     minutes: float = 35.0
     batch: int = 8
     crop: int = 80
-    lr: float = 3e-3
+    lr: float = 2e-3
+    focus: float = 0.7  # share of crops centred on an object pixel (~90 % of the pixels are room)
     depth_weight: float = 1.0
     seed: int = 0
     threads: int = 2
@@ -67,6 +69,19 @@ def balanced_weights(labels: np.ndarray, n_classes: int, cap: float = 10.0):
     weights = np.ones(n_classes)
     weights[present] = np.clip(np.sqrt(np.median(freq[present]) / freq[present]), 1 / cap, cap)
     return torch.tensor(weights, dtype=torch.float32)
+
+
+def crop_origin(object_pixels: np.ndarray, side: int, crop: int, focus: float,
+                rng: np.random.Generator) -> tuple[int, int]:
+    """The top-left corner of a crop: with probability `focus` (and when the frame shows an object)
+    centred on a random object pixel, else uniform; kept inside the frame."""
+    hi = side - crop
+    if len(object_pixels) and rng.random() < focus:
+        r, c = divmod(int(object_pixels[rng.integers(len(object_pixels))]), side)
+        jitter = rng.integers(-crop // 4, crop // 4 + 1, 2)
+        return (int(np.clip(r - crop // 2 + jitter[0], 0, hi)), int(np.clip(c - crop // 2 + jitter[1], 0, hi)))
+    r0, c0 = rng.integers(0, hi + 1, 2)
+    return int(r0), int(c0)
 
 
 def learning_rate(peak: float, progress: float, warmup: float = 0.05) -> float:
@@ -114,6 +129,7 @@ def train(out_dir: Path, frames: FrameSource, cfg: TrainConfig = TrainConfig(), 
     log_depth = torch.from_numpy(np.log(np.maximum(data.depth, MIN_DEPTH)))
     prior_all = ray_prior(data.horizons, data.camera_heights, data.rgb.shape[1])
     class_weight = balanced_weights(data.labels, n_cls)
+    objects = [np.flatnonzero(f.ravel()) for f in data.labels]  # per frame, the object pixels (crop centres)
     side = data.rgb.shape[1]
     per_epoch = math.ceil(len(data) / cfg.batch)
     total = per_epoch * cfg.epochs
@@ -125,12 +141,17 @@ def train(out_dir: Path, frames: FrameSource, cfg: TrainConfig = TrainConfig(), 
         epoch, b = divmod(step, per_epoch)
         order = np.random.default_rng([cfg.seed, epoch]).permutation(len(data))
         rng = np.random.default_rng([cfg.seed, epoch, b])
-        idx = torch.from_numpy(order[b * cfg.batch:(b + 1) * cfg.batch])
-        r0, c0 = (int(v) for v in rng.integers(0, side - cfg.crop + 1, 2))
-        sl = (idx, slice(r0, r0 + cfg.crop), slice(c0, c0 + cfg.crop))
-        x, prior, y, z = normalise(rgb[sl]), prior_all[idx][..., sl[1], sl[2]], labels[sl], log_depth[sl]
-        if rng.random() < 0.5:
-            x, prior, y, z = x.flip(-1), prior.flip(-1), y.flip(-1), z.flip(-1)
+        idx = order[b * cfg.batch:(b + 1) * cfg.batch]
+        xs, ps, ys, zs = [], [], [], []
+        for i in idx:
+            r0, c0 = crop_origin(objects[i], side, cfg.crop, cfg.focus, rng)
+            r, c = slice(r0, r0 + cfg.crop), slice(c0, c0 + cfg.crop)
+            parts = [rgb[i, r, c], prior_all[i, :, r, c], labels[i, r, c], log_depth[i, r, c]]
+            if rng.random() < 0.5:
+                parts = [parts[0].flip(1), parts[1].flip(-1), parts[2].flip(-1), parts[3].flip(-1)]
+            for acc, part in zip((xs, ps, ys, zs), parts, strict=True):
+                acc.append(part)
+        x, prior, y, z = normalise(torch.stack(xs)), torch.stack(ps), torch.stack(ys), torch.stack(zs)
         logits, residual = net(net_input(x, prior))
         seg_loss = F.cross_entropy(logits, y, weight=class_weight)
         depth_loss = (log_depth_of(residual, prior) - z).abs().mean()
