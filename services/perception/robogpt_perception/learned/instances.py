@@ -15,6 +15,7 @@ form one component, so they cost a miss: the figure measures the grouping as wel
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 MIN_PIXELS = 16
@@ -24,14 +25,13 @@ IOU = 0.5
 def components(labels: np.ndarray, confidence: np.ndarray | None = None,
                min_pixels: int = MIN_PIXELS) -> tuple[np.ndarray, list[tuple[int, float, int]]]:
     """(ids (H, W) int32, 0 = none, [(class, score, pixels) of id k at index k - 1]) of one frame."""
-    from scipy import ndimage
-
     ids = np.zeros(labels.shape, dtype=np.int32)
     found: list[tuple[int, float, int]] = []
     for cls in np.unique(labels):
         if cls == 0:
             continue
-        comp, n = ndimage.label(labels == cls)
+        count, comp = cv2.connectedComponents((labels == cls).view(np.uint8), connectivity=4)
+        n = count - 1  # label 0 is the rest of the frame
         if n == 0:
             continue
         sizes = np.bincount(comp.ravel(), minlength=n + 1)
