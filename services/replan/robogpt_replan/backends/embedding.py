@@ -4,8 +4,9 @@ similarity(target, candidate) = the highest cosine between a phrase naming the t
 phrase naming the candidate (see robogpt_replan.lexicon for the phrases, docs/replan.md for the
 figures behind this choice). When both phrases are compounds, the pair counts at most as much as
 their head words agree: "wine glass" and "wine bottle" share a modifier (0.83) but name a glass and
-a bottle (cosine of the heads 0.5), "nude painting" and "nude sculpture" a painting and a sculpture. Every ontology phrase is embedded once, at start-up; a request whose
-target is an ontology type, or free text seen before, costs no model call.
+a bottle (cosine of the heads 0.5), "nude painting" and "nude sculpture" a painting and a
+sculpture. Every ontology phrase is embedded once, at start-up; a request whose target is an
+ontology type, or free text seen before, costs no model call.
 """
 
 from __future__ import annotations
@@ -60,9 +61,9 @@ class EmbeddingMatcher:
         index = {p: i for i, p in enumerate(phrases)}
         self._views = self.embedder.pin(phrases)
         heads = [head_word(p) for p in phrases]
-        unique = list(dict.fromkeys(heads))
-        rows = self.embedder.pin(unique)
-        self._heads = rows[[unique.index(h) for h in heads]] if phrases else rows
+        unique = {h: i for i, h in enumerate(dict.fromkeys(heads))}
+        rows = self.embedder.pin(list(unique))
+        self._heads = rows[[unique[h] for h in heads]] if phrases else rows
         self._compound = np.array([is_compound(p) for p in phrases], dtype=bool)
         self._type_rows = {n: np.array([index[p] for p in e.type_views]) for n, e in self.lexicon.items()}
         self._text_rows = {n: np.array([index[p] for p in e.text_views]) for n, e in self.lexicon.items()}
