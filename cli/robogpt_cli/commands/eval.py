@@ -126,12 +126,13 @@ def episodes(
     if writer is not None:
         console.print(f"videos: {len(writer.written)} written into {writer.folder}"
                       + (f", {len(writer.failed)} could not be made" if writer.failed else ""))
-    summary = table(out / "results.jsonl", ablations, {i.key for i in items}, limits)
+    keys = {i.key for i in items}
+    summary = table(out / "results.jsonl", ablations, keys, limits)
     where = setting(split=split, paths=paths or [], with_steps=with_steps, annotations=annotations,
                     ablations=ablations, limits=limits)
     (out / "table.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / "setting.json").write_text(json.dumps(where, indent=1) + "\n")
-    rows = [r for r in read_rows(out / "results.jsonl") if r["key"] in {i.key for i in items}]
+    rows = [r for r in read_rows(out / "results.jsonl") if r["key"] in keys]
     costs = [perception_cost(rows, g, m) for g, m in perception_pairs(ablations)]
     text = "\n\n".join([markdown(summary, where, legend(ablations)), *filter(None, map(cost_markdown, costs))])
     (out / "table.md").write_text(text + "\n")

@@ -249,29 +249,24 @@ class Worker:
             await ctx.event("status", {"status": "cancelled"})
         except (RedisConnectionError, RedisTimeoutError):
             raise  # Redis went away: the entry stays pending and is reclaimed once it is back, never failed
-        except (Unavailable, Timeout) as exc:
-            if not last:
+        except Exception as exc:  # a runner bug or a downstream failure: the episode fails clearly
+            if isinstance(exc, Unavailable | Timeout) and not last:
                 log.warning("a service was unavailable: the episode starts again",
                             extra={"fields": {"episode_id": episode_id, "attempt": state.attempt, "code": exc.code,
                                               "error": exc.message}})
                 return "transient"
-            await self._fail(ctx, episode_id, exc.code, exc.message)
-        except Exception as exc:  # a runner bug or a downstream failure: the episode fails clearly
             code = exc.code if isinstance(exc, ServiceError) else "runner_error"
             message = exc.message if isinstance(exc, ServiceError) else f"{type(exc).__name__}: {exc}"
-            await self._fail(ctx, episode_id, code, message)
+            log.exception("episode failed", extra={"fields": {"episode_id": episode_id}})
+
+            def fail(s: EpisodeState) -> EpisodeState:
+                s.status = EpisodeStatus.FAILED
+                s.failure = EpisodeFailure(code=code, message=message[:1000])
+                return s
+
+            try:
+                await ctx.update(fail)
+                await ctx.event("status", {"status": "failed", "failure": {"code": code, "message": message}})
+            except (Superseded, Cancelled):
+                pass
         return "done"
-
-    async def _fail(self, ctx: RunContext, episode_id: str, code: str, message: str) -> None:
-        log.exception("episode failed", extra={"fields": {"episode_id": episode_id}})
-
-        def fail(s: EpisodeState) -> EpisodeState:
-            s.status = EpisodeStatus.FAILED
-            s.failure = EpisodeFailure(code=code, message=message[:1000])
-            return s
-
-        try:
-            await ctx.update(fail)
-            await ctx.event("status", {"status": "failed", "failure": {"code": code, "message": message}})
-        except (Superseded, Cancelled):
-            pass
