@@ -47,7 +47,25 @@ FROZEN = {
         "f3ebef069ecf6952ac94792f1e8a193023c5f39438ab8ffd412b3c77321e676b",
         dict.fromkeys(NEW, 10) | dict.fromkeys(SEVEN, 8),
     ),
+    # two probes of the hidden block, written after the first two sets (data/planner/README.md)
+    "handwritten_probe.jsonl": (
+        "ab5e7d0afac8b8836d142d9eb4e1dcce459217931ef5793fd90e148f226625a6",
+        {"hidden": 30, "open_source": 4, "long": 10},
+    ),
+    "handwritten_probe2.jsonl": (
+        "61f18e5696f86c2199b751670c009fee5fd2bc071493603167d3d649e776d4c9",
+        {"hidden": 15, "open_source": 3},
+    ),
 }
+GENERATOR_PHRASED = {  # probe records the generator phrases (data/planner/README.md)
+    "hw-probe-hidden-01", "hw-probe-hidden-03", "hw-probe-hidden-10", "hw-probe-hidden-12",
+    "hw-probe-hidden-15", "hw-probe-hidden-21", "hw-probe-hidden-22", "hw-probe-hidden-23",
+    "hw-probe-hidden-24", "hw-probe-hidden-29", "hw-probe-long-02", "hw-probe-long-05",
+    "hw-probe-long-06", "hw-probe-long-09", "hw-probe-open_source-01", "hw-probe-open_source-02",
+    "hw-probe2-hidden-03", "hw-probe2-hidden-05", "hw-probe2-hidden-08", "hw-probe2-hidden-10",
+    "hw-probe2-open_source-01", "hw-probe2-open_source-02",
+}
+PREFIXED = {"dev": 10, "test": 5}  # records with an environment prefix field, at least
 FIELDS = {"id", "category", "instruction", "prefix", "plan", "notes"}
 GRAM = 5
 MAX_SHARE = 0.5
@@ -116,7 +134,7 @@ def test_files_are_frozen():
 @pytest.mark.parametrize("name", list(FROZEN))
 def test_records_and_counts(name):
     records = SETS[name]
-    split = "dev" if name.endswith("dev.jsonl") else "test"
+    split = name.removeprefix("handwritten_").removesuffix(".jsonl")
     for r in records:
         assert {"id", "category", "instruction", "plan"} <= set(r) <= FIELDS, r.get("id")
         assert r["id"].startswith(f"hw-{split}-") and r["instruction"].strip()
@@ -124,7 +142,7 @@ def test_records_and_counts(name):
     assert len({r["id"] for r in records}) == len(records)
     assert Counter(r["category"] for r in records) == FROZEN[name][1]
     # environment statements come in the prefix field too, not only inside the instruction
-    assert sum(1 for r in records if "prefix" in r) >= (10 if split == "dev" else 5)
+    assert sum(1 for r in records if "prefix" in r) >= PREFIXED.get(split, 0)
 
 
 def test_instructions_are_distinct_from_each_other_and_the_old_dev_set():
@@ -139,8 +157,8 @@ def test_every_plan_validates(record):
     plan = [PlanStep.model_validate(s) for s in record["plan"]]
     assert [s.model_dump(mode="json") for s in plan] == record["plan"]  # ontology spelling already
     assert validate(plan) is None, validate(plan)
-    if record["category"] == "long":
-        assert len(plan) >= 25
+    if record["category"] == "long" and not record["id"].startswith("hw-probe"):
+        assert len(plan) >= 25  # the probes' "long" are lists of three goals
 
 
 def test_no_template_family_produces_their_phrasing(generated):
@@ -151,16 +169,18 @@ def test_no_template_family_produces_their_phrasing(generated):
         whole.add(s)
         for n in index:
             index[n] |= grams(s, n)
-    shares = {}
+    shares, phrased = {}, set()
     for r in ALL:
         s = slotted(r["instruction"])
-        assert s not in whole, f"{r['id']}: the generator writes {r['instruction']!r} (slots aside)"
         n = min(GRAM, len(s))
         mine = grams(s, n)
         shares[r["id"]] = len(mine & index[n]) / len(mine)
-    worst = max(shares, key=shares.get)
-    assert shares[worst] <= MAX_SHARE, f"{worst}: {shares[worst]:.2f} of its slotted 5-grams are generated"
-    assert statistics.fmean(shares.values()) < 0.25
+        if s in whole or shares[r["id"]] > MAX_SHARE:
+            phrased.add(r["id"])
+    # the probes were not rewritten against the generator: the ones it phrases are known and listed
+    assert phrased == GENERATOR_PHRASED, f"phrased as the generator writes: {sorted(phrased)}"
+    main = [v for k, v in shares.items() if not k.startswith("hw-probe")]
+    assert statistics.fmean(main) < 0.25
 
 
 def test_none_are_training_data(generated):

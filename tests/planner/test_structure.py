@@ -75,6 +75,55 @@ def test_a_container_named_as_the_source_is_opened_first(text, container):
     assert steps[:2] == [("Navigate", container), ("Open", container)]
 
 
+@pytest.mark.parametrize(("text", "obj", "container", "parent"), [
+    # "from" before a static preposition
+    ("Take the egg from inside the microwave and put it in the bowl.", "Egg", "Microwave", "Bowl"),
+    # a participle or a passive before the preposition, with no copula or with one
+    ("Move the spoon kept in the drawer over to the counter.", "Spoon", "Drawer", "CounterTop"),
+    ("The cup was put away in the cabinet. I need it on the table.", "Cup", "Cabinet", "DiningTable"),
+    ("The pen might be in the drawer. Put it on the desk.", "Pen", "Drawer", "Desk"),
+    # a fetching verb before "in"
+    ("Find the statue in the box and set it on the shelf.", "Statue", "Box", "Shelf"),
+    # a search verb, the container, "for" and the object
+    ("Search the cabinet for a plate and leave it on the counter.", "Plate", "Cabinet", "CounterTop"),
+    # statements of where the object is
+    ("There might be an apple in the fridge. Put it in the sink.", "Apple", "Fridge", "SinkBasin"),
+    ("Somebody left a mug in the microwave. Put it in the sink.", "Mug", "Microwave", "SinkBasin"),
+    ("You'll find a phone in the safe; lay it on the bed.", "CellPhone", "Safe", "Bed"),
+    # the first of two places, when a "to" or "onto" follows, or when no verb comes before the object
+    ("book in drawer -> bed", "Book", "Drawer", "Bed"),
+    ("The tomato in the fridge goes in the trash.", "Tomato", "Fridge", "GarbageCan"),
+    # a segment with the source alone
+    ("From the drawer: the keys. To the sofa.", "KeyChain", "Drawer", "Sofa"),
+])
+def test_more_ways_of_saying_where_the_object_is(text, obj, container, parent):
+    (g,) = one(text)
+    assert (g.object, g.container, g.parent) == (obj, container, parent)
+
+
+@pytest.mark.parametrize(("text", "obj", "parent"), [
+    ("Take the bowl on the table and put it in the cabinet.", "Bowl", "Cabinet"),  # no closed container
+    ("Put the mug in the coffee machine next to the sink.", "Mug", "CoffeeMachine"),  # "next to": a place
+    ("Throw the apple away.", "Apple", "GarbageCan"),
+    ("toss it out: the newspaper", "Newspaper", "GarbageCan"),
+])
+def test_places_that_are_no_sources(text, obj, parent):
+    goals = read_structure(text)
+    if goals is not None:  # the decoder may read it instead; a reading must be this one
+        (g,) = goals
+        assert (g.object, g.container, g.parent) == (obj, None, parent)
+
+
+def test_the_fridge_as_a_noun_is_no_cooling():
+    (g,) = one("Take the lettuce out of the refrigerator and put it on the counter.")
+    assert (g.task_type, g.container, g.parent) == (T.PICK_AND_PLACE_SIMPLE, "Fridge", "CounterTop")
+
+
+def test_someone_left_is_no_place_beside():
+    (g,) = one("Someone left the bread in the microwave. Put it on the counter.")
+    assert (g.object, g.container, g.parent) == ("Bread", "Microwave", "CounterTop")
+
+
 def test_a_placement_into_an_appliance_is_not_a_treatment():
     (g,) = one("Leave the tomato in the fridge.")
     assert (g.task_type, g.parent) == (T.PICK_AND_PLACE_SIMPLE, "Fridge")

@@ -16,7 +16,7 @@ per treatment.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from robogpt_planner.lexicon import mentions, normalize
 
@@ -25,7 +25,7 @@ MRECEPS = frozenset({"Bowl", "Box", "Cup", "Mug", "Pan", "Plate", "Pot"})
 TREAT = {
     "heat": re.compile(r"\b(?:heat\w*|re-?heat\w*|warm\w*|hot|cook\w*|fry|fried|fries|frying|nuke\w*|zap\w*|"
                        r"microwaved|microwaving|microwave(?= (?:the|a|an|one|it|them|that|some|two|three|\d)\b))\b"),
-    "cool": re.compile(r"\b(?:chill\w*|cool|cools|cooled|cooling|cold|colder|refrigerat\w*|freeze|frozen)\b"),
+    "cool": re.compile(r"\b(?:chill\w*|cool|cools|cooled|cooling|cold|colder|refrigerat(?!or)\w*|freeze|frozen)\b"),
     "clean": re.compile(r"\b(?:wash|washes|washed|washing|rinse\w*|rinsing|clean|cleans|cleaned|cleaning|scrub\w*)\b"),
 }
 SLICE = re.compile(r"\b(?:slice|slices|sliced|slicing|cut|cuts|chop\w*|dice|diced|dicing|halve\w*|in half)\b")
@@ -36,11 +36,20 @@ _CUT = re.compile(r"\s*(?:[.;!?:]+(?:\s+|$)|[()]|,|\s-+>?\s|\s(?=\d\)\s?)|\d\)|\
                   r"\bbefore\b|\bwhile\b)\s*")
 
 DEST = frozenset("to into in on onto inside under atop across at near beside by over".split())
-COPULA = frozenset("is are 's was were been".split())
+COPULA = frozenset("is are 's was were been be got r".split())
 # before a preposition, these say where the object is now, not where it goes
 LOCATIVE = frozenset("sitting kept stored hiding hidden left lying".split())
+# after a copula, the words of a passive that says where the object was put: "was put away in"
+PASSIVE = LOCATIVE | frozenset("put placed set away been tucked stashed shoved".split())
 SEARCH = frozenset("look search check rummage".split())
-EXISTENTIAL = re.compile(r"\b(?:there 's|there is|there are|theres|we keep|i keep|you keep|they keep|we store)\b|^(?:in|inside|somewhere)\b")
+# verbs that take an object from where it is: "find the soap inside the cabinet", "take the cup on the table"
+FETCH = SEARCH | frozenset("find grab fetch retrieve remove pull collect dig take pick".split())
+STATIC = frozenset("in inside within".split())  # a place, not a direction
+DIRECTIONAL = frozenset("to into onto".split())
+EXISTENTIAL = re.compile(r"\b(?:there 's|there is|there are|theres|there (?:should|might|may|must|will|could|would) be|"
+                         r"we keep|i keep|you keep|they keep|we store|you 'll find|you will find|you can find|"
+                         r"(?:someone|somebody|i|we|they) (?:left|stored|kept|hid|stashed|tucked))\b|"
+                         r"^(?:in|inside|somewhere)\b")
 BARE = frozenset("the a an some then and also both all my your our its his her this that these those another one "
                  "of too plus two three four five 2 3 4 5 x2 x3 x4 little big small clean dirty".split())
 POINTING = frozenset("it them em 'em that this those these both all each one ones slice slices piece pieces half "
@@ -66,12 +75,15 @@ class Mention:
     type: str
     word: int      # index of its first word
     role: str      # "entity" | "dest" | "source" | "place"
+    prep: str = ""  # the destination preposition that gave a dest or source its role ("in", "to", ...)
 
 
 def segments(text: str) -> list[str]:
     text = text.lower().replace("\u2019", "'").replace("->", " to ").replace("&", " and ")
     text = re.sub(r"\bn\b", "and", text)
-    text = re.sub(r"(?<=\w)'s\b", " 's", text)
+    text = re.sub(r"(?<=\w)'(s|ll)\b", r" '\1", text)
+    # "throw the egg away", "toss it out": into the garbage
+    text = re.sub(r"\b(throw|toss|chuck)(\s+(?:\w+\s+){0,3}?)(?:away|out)\b", r"\1\2into the garbage", text)
     return [s.strip() for s in _CUT.split(text) if s and s.strip()]
 
 
@@ -87,9 +99,22 @@ def _is_source_here(words: list[str], at: int) -> bool:
     """The preposition at `at` says where the object is now: "is in", "that 's sitting in",
     "'s been left in", "look in"."""
     before = words[max(0, at - 3):at]
-    if before and before[-1] in SEARCH:
+    if before and (before[-1] in SEARCH or before[-1] in LOCATIVE):  # "look in", "the pencil stored in"
         return True
-    return any(w in COPULA for w in before) and (before[-1] in COPULA or before[-1] in LOCATIVE)
+    copulas = [i for i, w in enumerate(before) if w in COPULA]
+    return bool(copulas) and all(w in PASSIVE for w in before[copulas[-1] + 1:])  # "is in", "was put away in"
+
+
+def _beside(between: list[str]) -> bool:
+    """The words before a mention say it is beside something: "next to", "left of", "to the right of"
+    (not the verb in "someone left the mug")."""
+    for i, w in enumerate(between):
+        if w in ("left", "right"):
+            if between[i + 1:i + 2] == ["of"] or between[i - 1:i] == ["the"]:
+                return True
+        elif w in _BESIDE:
+            return True
+    return False
 
 
 def roles(words: list[str], found: list[Found], statement: bool = False) -> list[Mention]:
@@ -101,24 +126,41 @@ def roles(words: list[str], found: list[Found], statement: bool = False) -> list
     for m in found:
         start = m.start
         if out and not words[prev_end:start]:  # "desk drawer": the last noun is the head
-            out[-1] = Mention(m.type, out[-1].word, out[-1].role)
+            out[-1] = replace(out[-1], type=m.type)
             prev_end = m.end
             continue
         between = words[prev_end:start]
-        role = "entity"
+        role, prep = "entity", ""
         for j in range(len(between) - 1, -1, -1):
             w = between[j]
             if (w == "from" or (w == "off" and out) or (w == "of" and j > 0 and between[j - 1] == "out")):
                 role = "source"
                 break
             if w in DEST:
+                prep = "" if _beside(between) else w  # "next to the sink" says where, not whither
+                if j > 0 and between[j - 1] == "from":  # "from inside the fridge"
+                    role = "source"
+                    break
+                if w in DIRECTIONAL and not statement:  # "stored in the drawer, over to the desk"
+                    role = "dest"
+                    break
                 located = located or _is_source_here(words, prev_end + j)
-                role = "source" if located else "dest"  # "in the box on the shelf": both where it is
+                fetched = (w in STATIC or w == "on") and bool(out) and any(x in FETCH for x in words[:out[0].word])
+                role = "source" if located or fetched else "dest"  # "in the box on the shelf": both where it is
                 break
-        if role == "entity" and (set(between) & _BESIDE or any(x.role == "dest" for x in out)):
+        if role == "entity" and (_beside(between) or any(x.role == "dest" for x in out)):
             role = "place"  # "left of the tomato", "on the counter by the other knife": where, not what
-        out.append(Mention(m.type, start, role))
+        out.append(Mention(m.type, start, role, prep))
         prev_end = m.end
+    for k, m in enumerate(out):
+        later = out[k + 1:]
+        bare = k > 0 and set(words[:out[0].word]) <= BARE  # no verb before the object: "the lettuce in the fridge"
+        if m.role == "dest" and m.prep in STATIC | {"on"} and any(
+                x.role == "dest" and x.prep and (x.prep in ("to", "onto") or bare) for x in later):
+            out[k] = replace(m, role="source")  # "the pot in the sink to the stove", "pen in drawer -> desk"
+        elif (m.role == "entity" and later and any(w in SEARCH for w in words[:m.word])
+              and "for" in words[m.word:later[0].word]):
+            out[k] = replace(m, role="source")  # "check the fridge for a bowl"
     return out
 
 

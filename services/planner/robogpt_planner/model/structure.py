@@ -160,6 +160,9 @@ class _Reader:
         sources = [m.type for m in ms if m.role == "source" and m.type in OPENABLE]
         if words[0] in ("move", "moving") and "from" in words:
             sources = []  # "move the rag from the cabinet to the tub": a relocation, as ALFRED writes it
+        if sources and not entities and not dests and not treat and not self.pending:
+            self.forward_container = sources[0]  # "out of the drawer: the remote"
+            return
         number = next((NUMBERS[w] for w in words if w in NUMBERS and w != "both"), None)
         ordinal = next((w for w in words if w in ORDINALS), None)
         same = bool(re.search(r"\b(?:the same|same thing|repeat|likewise)\b", seg))
