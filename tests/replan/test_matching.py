@@ -17,21 +17,32 @@ def run(service, target, inventory, **kw):
 
 
 def test_the_234_case_dev_set_cross_validated(service):
-    """The held-out folds, not the fit (docs/replan.md): 94.9 % accuracy, 98.8 % precision."""
+    """The held-out folds, not the fit (docs/replan.md): 97.4 % accuracy, 98.9 % precision. The
+    default threshold is one step over the one picked on all 234 (settings.py says why)."""
     result = cross_validate(service, load_cases(DATA / "replan_cases_dev.jsonl"), folds=5)
     held = result["held_out"]
-    assert held["n"] == 234 and held["accuracy"] >= 0.94 and held["precision"] >= 0.98
-    assert 0.7 <= min(result["fold_thresholds"]) and result["threshold"] == service.threshold
+    assert held["n"] == 234 and held["accuracy"] >= 0.96 and held["precision"] >= 0.98
+    assert 0.7 <= min(result["fold_thresholds"]) and round(service.threshold - result["threshold"], 4) == 0.01
     assert [f["n"] for f in result["folds"]] == [47, 47, 47, 47, 46] and min(f["accuracy"] for f in result["folds"]) >= 0.89
+
+
+def test_the_probe_keeps_its_precision_at_the_default(service):
+    """replan_cases_probe.jsonl, the second dev file: at the default threshold its substitutions stay
+    at or above 97 % right (the reason the default is 0.75, not the 234's 0.74)."""
+    cases = load_cases(DATA / "replan_cases_probe.jsonl")
+    s = score(cases, [p for p, _ in asyncio.run(predict(service, cases))])
+    assert s.n == 61 and s.precision >= 0.97 and s.accuracy >= 0.84
+    lower = score(cases, [p for p, _ in asyncio.run(predict(service, cases, threshold=0.74))])
+    assert lower.precision < 0.97
 
 
 def test_the_test_cases_scored_as_they_were_once(service):
     """replan_cases_test.jsonl was used for no decision; these floors are under what it scored
-    once with the final configuration (87.5 % accuracy, 95.2 % precision): a change that loses
-    ground on it fails here."""
+    once with the final configuration (87.5 % accuracy, 95.2 % precision; 90.0 % and 95.5 % after the
+    probe's changes): a change that loses ground on it fails here."""
     cases = load_cases(DATA / "replan_cases_test.jsonl")
     s = score(cases, [p for p, _ in asyncio.run(predict(service, cases))])
-    assert s.n == 80 and s.accuracy >= 0.87 and s.precision >= 0.95
+    assert s.n == 80 and s.accuracy >= 0.9 and s.precision >= 0.95
 
 
 def test_raw_names_do_not_reach_the_papers_threshold(service):
@@ -54,7 +65,10 @@ def test_raw_names_do_not_reach_the_papers_threshold(service):
         ("kitchen sink", ["SinkBasin", "Faucet", "CounterTop"], "SinkBasin"),
         ("tomatoes", ["Tomato", "Potato", "Apple"], "Tomato"),
         ("the refrigerator", ["Fridge", "Microwave"], "Fridge"),
-        ("SaltShaker", ["PepperShaker", "Pot", "Bowl"], "PepperShaker"),  # stand-ins of one use
+        ("SaltShaker", ["PepperShaker", "Pot", "Bowl"], None),  # another condiment: a wrong object
+        ("Watch", ["AlarmClock", "Box", "Dresser"], None),  # worn, not a bedside clock
+        ("mixer tap", ["Faucet", "SinkBasin", "Mug"], "Faucet"),  # a compound names a kind of its head
+        ("toilet bowl", ["Bowl", "Toilet", "Cup"], "Toilet"),  # ... unless another word names a type
         ("Pencil", ["Pen", "Book", "Laptop"], "Pen"),
         ("Plate", ["Bowl", "Cup", "Pan"], "Bowl"),
         ("Fridge", ["Pot", "Cabinet", "Microwave"], None),

@@ -123,8 +123,11 @@ def load_lexicon() -> dict[str, TypeEntry]:
         return any(last == h or (last.endswith(h) and len(last) - len(h) >= 3) for h in heads(name))
 
     synonyms = {name: [normalize_text(x) for x in (w or {}).get("synonyms", [])] for name, w in wordnet.items()}
+    # a compound lemma of a kept synset names a kind of its own head: "slop basin" (with "slop bowl")
+    # is a basin, so it stays out; one-word lemmas come along ("biro" with "ballpoint pen")
     kinds = {name: [normalize_text(x) for kind in (w or {}).get("hyponyms", [])
-                    if any(headed(normalize_text(x), name) for x in kind) for x in kind]
+                    if any(headed(normalize_text(x), name) for x in kind) for x in kind
+                    if not is_compound(normalize_text(x)) or headed(normalize_text(x), name)]
              for name, w in wordnet.items()}
     extra = {name: synonyms[name] + kinds[name] for name in wordnet}
     claims: dict[str, set[str]] = {}

@@ -39,6 +39,7 @@ SENSE = {
     "StoveBurner": 2923331,  # "the heating elements of a stove"; the first is any fuel burner
     "Cloth": 4554523,  # washcloth, washrag, flannel; "cloth" is fabric in general
     "TissueBox": 14864259,  # facial tissue (a substance in WordNet, so the rule skips it)
+    "ToiletPaper": 15075141,  # toilet tissue, bathroom tissue: a substance in WordNet too
     "Book": 2870092,  # the physical volume; the first sense is the written work
     "Newspaper": 3822171,  # the physical paper; the first is the publication
     "HousePlant": 13083023,  # houseplant (one word in WordNet), so the rule fell to "plant": a factory
@@ -47,6 +48,8 @@ SENSE = {
 # type -> further synsets whose names, kinds and hypernyms join the sense's, with the reason
 ALSO = {
     "Toilet": [4446276],  # the room, which English names as the fixture: WordNet files lav, john, privy there
+    "Bowl": [2880940],  # the dish for serving food, whose kinds are the cereal, mixing and soup bowls; the
+                        # first artifact sense is the vessel in general (fishbowl, toilet bowl)
 }
 DEFAULT_DICT = Path("/usr/share/wordnet")
 OUT = Path(__file__).parent / "data" / "wordnet.yaml"

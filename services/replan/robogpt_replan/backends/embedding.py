@@ -31,6 +31,7 @@ def cosines(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 SPELLING = 0.8  # 'toliet' / 'toilet' is 0.83; 'pen' / 'pan' 0.67, 'cup' / 'cd' 0.4
+HEAD = 0.8  # a compound whose head word is a one-word name of the candidate: "mixer tap" is a tap
 
 
 class EmbeddingMatcher:
@@ -48,6 +49,8 @@ class EmbeddingMatcher:
         self._name_rows: dict[str, np.ndarray] = {}
         self._gloss = np.zeros((0, 0), dtype=np.float32)
         self._gloss_row: dict[str, int] = {}
+        self._one_word = {n: frozenset(p for p in e.names if not is_compound(p)) for n, e in self.lexicon.items()}
+        self._all_names = frozenset(p for e in self.lexicon.values() for p in e.names)
 
     @property
     def ready(self) -> bool:
@@ -115,7 +118,7 @@ class EmbeddingMatcher:
         for i, c in enumerate(cands):
             s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
             if phrase is not None:
-                s = max(s, self.spelling(phrase, c))
+                s = max(s, self.spelling(phrase, c), self.headed(phrase, c))
             scored.append((s, float(names[i]), query.pixels.get(c, 0), float(gloss[i]), c))
         # equal scores (two of one kind): the better-observed object first, then the closer name,
         # then the closer description
@@ -128,6 +131,22 @@ class EmbeddingMatcher:
         sentence embedding reads a misspelt word as another word; the letters do not."""
         best = max(SequenceMatcher(None, phrase, name).ratio() for name in self.lexicon[candidate].names)
         return round(best, 4) if best >= SPELLING else 0.0
+
+    def headed(self, phrase: str, candidate: str) -> float:
+        """HEAD when `phrase` is a compound naming a kind of the candidate: its head word is one of
+        the candidate's one-word names and no other words of it name a type ("mixer tap": a tap;
+        not "toilet bowl" or "pepper pot", whose first word names the toilet and the pepper shaker),
+        else 0. An embedding of the whole phrase weighs the modifier as much as the head."""
+        words = phrase.split()
+        head = head_word(phrase)
+        if len(words) < 2 or head not in self._one_word[candidate]:
+            rest = []
+        else:
+            rest = words[:len(words) - 1 - words[::-1].index(head)]
+        if not rest:
+            return 0.0
+        spans = (" ".join(rest[i:j]) for i in range(len(rest)) for j in range(i + 1, len(rest) + 1))
+        return 0.0 if any(x in self._all_names for x in spans) else HEAD
 
     async def ranked(self, query: Query) -> list[tuple[str, float]]:
         """`rank`, with the model (unseen free text) run off the event loop."""

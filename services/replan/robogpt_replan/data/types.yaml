@@ -13,7 +13,7 @@
 #            target is free text: asking for "cutlery" may be answered by a Spoon, but asking for the
 #            type Fork is not asking for any cutlery, and the type Curtains is not any curtain.
 #   gloss:   a short generic description (documentation, and the "gloss" representation in the sweep).
-AlarmClock: {aliases: [alarm clock, clock], kind: timepiece, is_a: [timepiece], gloss: a small bedside clock that rings an alarm}
+AlarmClock: {aliases: [alarm clock, clock], kind: clock, is_a: [timepiece], gloss: a small bedside clock that rings an alarm}
 Apple: {aliases: [apple], kind: apple, is_a: [fruit, food, produce], gloss: a round red or green fruit}
 ArmChair: {aliases: [armchair, easy chair], kind: seat, is_a: [chair, seat, furniture], gloss: a padded chair with arm rests for one person}
 BaseballBat: {aliases: [baseball bat, bat], kind: bat, is_a: [sports equipment], gloss: a wooden club for hitting a ball}
@@ -75,7 +75,7 @@ PaperTowel: {aliases: [paper towel, paper towels], kind: paper tissue, is_a: [pa
 PaperTowelRoll: {aliases: [paper towel roll, roll of paper towels, paper towels, kitchen roll], kind: paper tissue, is_a: [paper product], gloss: a roll of absorbent paper sheets}
 Pen: {aliases: [pen, ballpoint pen], kind: writing tool, is_a: [writing tool], gloss: an ink pen for writing}
 Pencil: {aliases: [pencil], kind: writing tool, is_a: [writing tool], gloss: a wooden pencil for writing}
-PepperShaker: {aliases: [pepper shaker, pepper mill, pepper], kind: shaker, is_a: [condiment, shaker], gloss: a small container that shakes out pepper}
+PepperShaker: {aliases: [pepper shaker, pepper mill, pepper], kind: pepper shaker, is_a: [condiment, shaker], gloss: a small container that shakes out pepper}
 Pillow: {aliases: [pillow, cushion], kind: pillow, is_a: [bedding, textile], gloss: a soft cushion for the head or a sofa}
 Plate: {aliases: [plate, dinner plate], kind: dish, is_a: [dish, tableware], gloss: a flat dish to eat from}
 Plunger: {aliases: [plunger, toilet plunger], kind: plunger, is_a: [cleaning tool], gloss: a rubber cup on a stick for clearing drains}
@@ -84,7 +84,7 @@ Pot: {aliases: [pot, cooking pot, saucepan], kind: cookware, is_a: [cookware], g
 Potato: {aliases: [potato], kind: potato, is_a: [vegetable, food, produce], gloss: a starchy root vegetable}
 RemoteControl: {aliases: [remote control, remote, tv remote, clicker], kind: remote control, is_a: [electronic device], gloss: a handheld device that controls a television}
 Safe: {aliases: [safe, strongbox], kind: safe, is_a: [storage], gloss: a locked metal box for valuables}
-SaltShaker: {aliases: [salt shaker, salt], kind: shaker, is_a: [condiment, shaker], gloss: a small container that shakes out salt}
+SaltShaker: {aliases: [salt shaker, salt], kind: salt shaker, is_a: [condiment, shaker], gloss: a small container that shakes out salt}
 ScrubBrush: {aliases: [scrub brush, scrubbing brush, toilet brush], kind: brush, is_a: [cleaning tool], gloss: a stiff brush for scrubbing}
 Shelf: {aliases: [shelf, shelves, bookshelf], kind: flat surface, is_a: [storage, furniture], gloss: a flat board fixed to a wall or in a bookcase}
 ShowerDoor: {aliases: [shower door], kind: shower screen, is_a: [door], gloss: a glass door that closes off a shower}
@@ -117,7 +117,7 @@ Towel: {aliases: [towel, bath towel], kind: towel, is_a: [textile], gloss: a lar
 TowelHolder: {aliases: [towel holder, towel rack, towel bar], kind: towel holder, is_a: [holder], gloss: a bar on the wall that holds towels}
 TVStand: {aliases: [tv stand, tv cabinet, media console], kind: flat surface, is_a: [stand, furniture], gloss: a low cabinet that a television stands on}
 Vase: {aliases: [vase, flower vase], kind: vase, is_a: [container, decoration], gloss: an open container for flowers}
-Watch: {aliases: [watch, wristwatch], kind: timepiece, is_a: [timepiece, personal item], gloss: a small clock worn on the wrist}
+Watch: {aliases: [watch, wristwatch], kind: watch, is_a: [timepiece, personal item], gloss: a small clock worn on the wrist}
 WateringCan: {aliases: [watering can], kind: watering can, is_a: [gardening tool], gloss: a can with a spout for watering plants}
 Window: {aliases: [window], kind: window, is_a: [wall fixture], gloss: a glass opening in a wall}
 WineBottle: {aliases: [wine bottle], kind: bottle, is_a: [bottle, container], gloss: a glass bottle for wine}

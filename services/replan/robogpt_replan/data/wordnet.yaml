@@ -203,8 +203,11 @@ Boots:
 Bowl:
   broader:
   - container
+  - crockery
+  - dishware
   hypernyms:
   - vessel
+  - dish
   hyponyms:
   - - fishbowl
     - fish bowl
@@ -212,7 +215,16 @@ Bowl:
   - - jorum
   - - mazer
   - - toilet bowl
-  sense: 02881193 bowl
+  - - cereal bowl
+  - - finger bowl
+  - - mixing bowl
+  - - porringer
+  - - punch bowl
+  - - salad bowl
+  - - slop basin
+    - slop bowl
+  - - soup bowl
+  sense: 02881193 bowl + 02880940 bowl
   synonyms:
   - bowl
 Box:
@@ -1675,6 +1687,19 @@ Toilet:
   - john
   - privy
   - bathroom
+ToiletPaper:
+  broader:
+  - paper
+  hypernyms:
+  - tissue
+  - tissue paper
+  hyponyms:
+  - - toilet roll
+  sense: 15075141 toilet tissue
+  synonyms:
+  - toilet tissue
+  - toilet paper
+  - bathroom tissue
 Tomato:
   broader:
   - vegetable
