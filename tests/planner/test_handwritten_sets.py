@@ -56,6 +56,10 @@ FROZEN = {
         "61f18e5696f86c2199b751670c009fee5fd2bc071493603167d3d649e776d4c9",
         {"hidden": 15, "open_source": 3},
     ),
+    "handwritten_probe3.jsonl": (  # quantity, environment statements, compounds, lists
+        "ce951c2812e3cde986c2156c3e1f1daa7913c850c759f81a4ecbfe24562d19c6",
+        dict.fromkeys(("quantity", "prefix", "compound", "long"), 10),
+    ),
 }
 GENERATOR_PHRASED = {  # probe records the generator phrases (data/planner/README.md)
     "hw-probe-hidden-01", "hw-probe-hidden-03", "hw-probe-hidden-10", "hw-probe-hidden-12",
@@ -64,8 +68,13 @@ GENERATOR_PHRASED = {  # probe records the generator phrases (data/planner/READM
     "hw-probe-long-06", "hw-probe-long-09", "hw-probe-open_source-01", "hw-probe-open_source-02",
     "hw-probe2-hidden-03", "hw-probe2-hidden-05", "hw-probe2-hidden-08", "hw-probe2-hidden-10",
     "hw-probe2-open_source-01", "hw-probe2-open_source-02",
+    "hw-probe3-compound-01", "hw-probe3-compound-03", "hw-probe3-compound-04", "hw-probe3-compound-06",
+    "hw-probe3-compound-07", "hw-probe3-compound-08", "hw-probe3-compound-09", "hw-probe3-compound-10",
+    "hw-probe3-long-03", "hw-probe3-prefix-01", "hw-probe3-prefix-02", "hw-probe3-prefix-03",
+    "hw-probe3-prefix-05", "hw-probe3-prefix-06", "hw-probe3-prefix-07", "hw-probe3-prefix-08",
+    "hw-probe3-prefix-09", "hw-probe3-quantity-01", "hw-probe3-quantity-06", "hw-probe3-quantity-08",
 }
-PREFIXED = {"dev": 10, "test": 5}  # records with an environment prefix field, at least
+PREFIXED = {"dev": 10, "test": 5, "probe3": 5}  # records with an environment prefix field, at least
 FIELDS = {"id", "category", "instruction", "prefix", "plan", "notes"}
 GRAM = 5
 MAX_SHARE = 0.5
@@ -197,4 +206,6 @@ def test_none_are_training_data(generated):
     if built.exists():
         seen |= {norm(r["instruction"]) for r in read_jsonl(built)}
     clash = [r["id"] for r in ALL if norm(r["instruction"]) in seen]
-    assert not clash
+    # the one probe record whose instruction is a plain ALFRED line: what it tests is its prefix, a
+    # statement that must change nothing ("The window is open and it's sunny.")
+    assert clash == ["hw-probe3-prefix-07"]

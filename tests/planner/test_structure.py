@@ -235,3 +235,54 @@ def test_no_valid_plan_and_no_structure_is_refused_with_a_reason():
     with pytest.raises(UnplannableInstruction) as err:
         _settled("Pick up the apple and the pear.", None, NoValidPlan("nothing"))
     assert err.value.detail["reason"] == "no_valid_plan"
+
+
+def test_two_objects_to_one_place_are_two_goals():
+    from robogpt_planner.backends.robo import _settled
+
+    pred = _decoded([Goal(T.PICK_AND_PLACE_SIMPLE, "Fork", "Drawer")])
+    goals = _settled("The spoon goes in the drawer; the fork too.", None, pred).goals
+    assert [(g.object, g.parent) for g in goals] == [("Spoon", "Drawer"), ("Fork", "Drawer")]
+
+
+@pytest.mark.parametrize("text", ["Put a bowl and a spoon in the sink.", "place a knife with a tomato in a pan"])
+def test_alfreds_one_object_in_another_stays_the_decoders(text):
+    """ALFRED's annotators name a movable receptacle and what it carries ("a bowl and a spoon": the
+    spoon in the bowl), or the knife that slices ("a knife with a tomato"): one goal, as decoded."""
+    from robogpt_planner.backends.robo import _settled
+
+    pred = _decoded([Goal(T.PICK_AND_PLACE_WITH_MOVABLE_RECEP, "Spoon", "SinkBasin", mrecep="Bowl")])
+    assert _settled(text, None, pred) is pred
+
+
+@pytest.mark.parametrize(("text", "decoded", "check"), [
+    ("The floor lamp is broken. Look at the book under a lamp.",
+     Goal(T.LOOK_AT_OBJ_IN_LIGHT, "Book", toggle="FloorLamp"), lambda g: g.toggle == "DeskLamp"),
+    ("The microwave is broken. Heat the egg and put it on the plate.",
+     Goal(T.PICK_HEAT_THEN_PLACE, "Egg", "Plate"), lambda g: g.heat_source == "StoveBurner"),
+    ("The sink is blocked. Rinse the cloth and put it on the counter.",
+     Goal(T.PICK_CLEAN_THEN_PLACE, "Cloth", "CounterTop"), lambda g: g.basin == "BathtubBasin"),
+])
+def test_the_rooms_statements_apply_to_the_decoders_goals(text, decoded, check):
+    from robogpt_planner.backends.robo import _settled
+
+    (g,) = _settled(text, None, _decoded([decoded])).goals
+    assert check(g), g
+
+
+def test_a_statement_goes_on_after_a_comma():
+    """"no microwave, just the stove and a pot": the pot is the vessel, not a thing to move."""
+    (g,) = one("We have no microwave, only the stove and a pot. Heat the egg and put it in the bowl.")
+    assert (g.object, g.parent, g.heat_source, g.vessel) == ("Egg", "Bowl", "StoveBurner", "Pot")
+
+
+def test_a_treatment_nobody_asked_for_after_a_statement_is_dropped():
+    from robogpt_planner.backends.robo import _settled
+
+    text = "The curtains are open and it is a nice day. Put the mug in the sink."
+    pred = _decoded([Goal(T.PICK_HEAT_THEN_PLACE, "Mug", "SinkBasin")])
+    (g,) = _settled(text, None, pred).goals
+    assert (g.task_type, g.object, g.parent) == (T.PICK_AND_PLACE_SIMPLE, "Mug", "SinkBasin")
+    # one sentence: ALFRED's one-line goals leave treatments unsaid, and the decoder has learnt them
+    one_line = _decoded([Goal(T.PICK_CLEAN_THEN_PLACE, "DishSponge", "CounterTop")])
+    assert _settled("Put a wet sponge on the counter.", None, one_line) is one_line

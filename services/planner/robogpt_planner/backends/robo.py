@@ -176,13 +176,59 @@ class RoboBackend:
 
 
 def _structural(goals) -> bool:
-    """What one plain ALFRED goal cannot say: several different goals, three or more objects, two
+    """What one plain ALFRED goal cannot say: several different goals (or several objects, unless one
+    could carry another: ALFRED says "a cup and a spoon into the sink" of the spoon in the cup), three or more objects, two
     objects other than placed (ALFRED's pick_two is a plain placement), a closed container to open
     first, a stove / bathtub, an object already sliced."""
-    return len({(g.task_type, g.parent, g.toggle) for g in goals}) > 1 or any(
+    return len({(g.task_type, g.parent, g.toggle) for g in goals}) > 1 or _unnested(goals) or any(
         (g.count or 0) > 2 or ((g.count or 0) > 1 and g.task_type is not TaskType.PICK_AND_PLACE_SIMPLE)
         or g.container or g.heat_source != "Microwave" or g.basin != "SinkBasin"
         or g.object.endswith("Sliced") for g in goals)
+
+
+def _unnested(goals) -> bool:
+    """Goals of several objects, none of which ALFRED's annotators could mean inside another: no
+    movable receptacle that takes another of them (or a kind of it: "a glass and a knife" is a
+    butter knife in a cup), and no knife beside a food it could slice ("a knife with an apple")."""
+    from robogpt_shared.ontology import load_ontology
+
+    from robogpt_planner.model.segments import MRECEPS
+
+    onto = load_ontology()
+    objects = {g.object for g in goals}
+
+    def kinds(t: str) -> list[str]:
+        return [x for x in onto.objects if x.endswith(t)]
+
+    nested = any(a in MRECEPS and any(onto.accepts(a, k) for k in kinds(b)) for a in objects for b in objects if a != b)
+    slicing = any(t.endswith("Knife") for t in objects) and any(
+        onto.objects[t].sliceable for t in objects if t in onto.objects)
+    return len(objects) > 1 and not nested and not slicing
+
+
+# a treatment the text asks for says so: a verb of it, or the appliance where it is done
+TREATED_BY = {TaskType.PICK_HEAT_THEN_PLACE: ("heat", {"Microwave", "StoveBurner"}),
+              TaskType.PICK_COOL_THEN_PLACE: ("cool", {"Fridge"}),
+              TaskType.PICK_CLEAN_THEN_PLACE: ("clean", {"SinkBasin", "Faucet", "BathtubBasin"})}
+
+
+def _untreated(text: str, pred) -> bool:
+    """Text of several sentences (a statement before the instruction), whose decoded goal treats the
+    object where the text says nothing of that treatment ("The window is open and it's sunny. Put the
+    cup in the sink." heated the cup): a goal nobody asked for. One sentence is left to the decoder,
+    which has learnt what ALFRED's one-line goals leave unsaid ("put a wet sponge on the rack")."""
+    from robogpt_planner.model.segments import TREAT
+    from robogpt_planner.model.structure import named_types
+
+    low = text.lower()
+    if len([s for s in re.split(r"[.!?;]+", low) if s.strip()]) < 2:
+        return False
+    for g in pred.goals:
+        if g.task_type in TREATED_BY:
+            verbs, places = TREATED_BY[g.task_type]
+            if not TREAT[verbs].search(low) and not places & named_types(text):
+                return True
+    return False
 
 
 def _settled(text: str, steps: list[str] | None, pred):
@@ -191,7 +237,7 @@ def _settled(text: str, steps: list[str] | None, pred):
     Goal only: with steps, the decoder reads them. Raises `UnplannableInstruction` when neither
     gives a plan, or when the decoder's program names an object the text never does and the
     structure has no reading (refuse rather than invent)."""
-    from robogpt_shared.plan import expand_all
+    from robogpt_shared.plan import adapt, expand_all, parse_environment
 
     from robogpt_planner.model.constrained_decode import NoValidPlan, alfred_like
     from robogpt_planner.model.predictor import Prediction
@@ -199,7 +245,7 @@ def _settled(text: str, steps: list[str] | None, pred):
 
     goals = None if steps else read_structure(text)
     failed = isinstance(pred, NoValidPlan)
-    if goals is not None and (failed or _structural(goals) or not alfred_like(pred)):
+    if goals is not None and (failed or _structural(goals) or not alfred_like(pred) or _untreated(text, pred)):
         return Prediction(goals, expand_all(goals), 0.0, getattr(pred, "seconds", 0.0))
     if failed:
         raise UnplannableInstruction(f"no valid plan for this instruction: {pred}",
@@ -211,6 +257,11 @@ def _settled(text: str, steps: list[str] | None, pred):
             raise UnplannableInstruction(
                 "the plan would hold a goal the instruction does not ask for",
                 detail={"reason": "unsupported_goal", "objects": unsupported})
+    env = parse_environment(text)
+    if env.constrains and not steps:  # what the text says of the room applies to the decoder's goals too
+        adapted = [adapt(g, env) for g in pred.goals]
+        if adapted != list(pred.goals):
+            return Prediction(adapted, expand_all(adapted), pred.log_prob, getattr(pred, "seconds", 0.0))
     return pred
 
 

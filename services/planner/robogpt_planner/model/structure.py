@@ -106,6 +106,7 @@ class _Reader:
         self.context: list[_Entity] = []
         self.forward_container: str | None = None
         self.forward_dest: str | None = None
+        self.stating = False  # the segment before was a statement about the room
 
     # --- one segment ---------------------------------------------------------------------------
 
@@ -117,7 +118,12 @@ class _Reader:
         if said.constrains:  # "no microwave", "the sink is clogged", "use the tub", "the bread is cut"
             self.env = merge(self.env, said)
             self.context += [_Entity(t) for t in sorted(said.presliced)]
+            self.stating = True
             return
+        if self.stating and said.present and _names_only(words, found):
+            self.env = merge(self.env, said)  # "no microwave, just the stove and a pot": still the statement
+            return
+        self.stating = False
         statement = bool(EXISTENTIAL.search(" ".join(words)))
         ms = roles(words, found, statement)
         if re.search(r"\bopen\b", seg):  # "open the cabinet, grab the soap bottle": the source, named first
@@ -361,6 +367,15 @@ class _Reader:
         if goal.container is not None and not onto.accepts(goal.container, goal.object):
             return None
         return goal
+
+_STATEMENT_WORDS = BARE | frozenset("just only but there is are 's we have got a".split())
+
+
+def _names_only(words: list[str], found) -> bool:
+    """Nothing but names and closed-class words: "just the stove", "a pot"."""
+    named = {i for f in found for i in range(f.start, f.end)}
+    return all(i in named or w in _STATEMENT_WORDS for i, w in enumerate(words))
+
 
 def read_structure(text: str) -> list[Goal] | None:
     """The goals the instruction's structure states, in order; None when it does not account for
