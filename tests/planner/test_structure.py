@@ -286,3 +286,13 @@ def test_a_treatment_nobody_asked_for_after_a_statement_is_dropped():
     # one sentence: ALFRED's one-line goals leave treatments unsaid, and the decoder has learnt them
     one_line = _decoded([Goal(T.PICK_CLEAN_THEN_PLACE, "DishSponge", "CounterTop")])
     assert _settled("Put a wet sponge on the counter.", None, one_line) is one_line
+
+
+def test_after_a_placing_verb_the_first_place_is_where_it_goes():
+    """"put the mug in the microwave, then over to the coffee maker": the microwave is a placement
+    (a treatment, as the object moves on), not where the mug is; "move the pot in the sink to the
+    stove" says which pot."""
+    goals = read_structure("Put the mug in the microwave and then over to the coffee maker.")
+    assert goals is None or goals[0].container is None
+    (g,) = one("Move the pot in the sink to the stove.")
+    assert (g.object, g.parent) == ("Pot", "StoveBurner")

@@ -45,6 +45,9 @@ SEARCH = frozenset("look search check rummage".split())
 # verbs that take an object from where it is: "find the soap inside the cabinet", "take the cup on the table"
 FETCH = SEARCH | frozenset("find grab fetch retrieve remove pull collect dig take pick".split())
 STATIC = frozenset("in inside within".split())  # a place, not a direction
+# verbs whose "in / on C" is where the object goes (unlike move / take / bring, whose "in C" may say
+# which object: "move the pot in the sink to the stove")
+PLACING = frozenset("put puts place places set sets stick leave drop stand lay pop".split())
 DIRECTIONAL = frozenset("to into onto".split())
 EXISTENTIAL = re.compile(r"\b(?:there 's|there is|there are|theres|there (?:should|might|may|must|will|could|would) be|"
                          r"we keep|i keep|you keep|they keep|we store|you 'll find|you will find|you can find|"
@@ -155,7 +158,8 @@ def roles(words: list[str], found: list[Found], statement: bool = False) -> list
     for k, m in enumerate(out):
         later = out[k + 1:]
         bare = k > 0 and set(words[:out[0].word]) <= BARE  # no verb before the object: "the lettuce in the fridge"
-        if m.role == "dest" and m.prep in STATIC | {"on"} and any(
+        placed = bool(set(words[:m.word]) & PLACING)  # "put the mug in the microwave, then to ...": a placement
+        if m.role == "dest" and not placed and m.prep in STATIC | {"on"} and any(
                 x.role == "dest" and x.prep and (x.prep in ("to", "onto") or bare) for x in later):
             out[k] = replace(m, role="source")  # "the pot in the sink to the stove", "pen in drawer -> desk"
         elif (m.role == "entity" and later and any(w in SEARCH for w in words[:m.word])
