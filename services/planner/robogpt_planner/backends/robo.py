@@ -193,6 +193,7 @@ def _unnested(goals) -> bool:
     from robogpt_shared.ontology import load_ontology
 
     from robogpt_planner.model.segments import MRECEPS
+    from robogpt_planner.model.structure import KNIVES
 
     onto = load_ontology()
     objects = {g.object for g in goals}
@@ -201,15 +202,12 @@ def _unnested(goals) -> bool:
         return [x for x in onto.objects if x.endswith(t)]
 
     nested = any(a in MRECEPS and any(onto.accepts(a, k) for k in kinds(b)) for a in objects for b in objects if a != b)
-    slicing = any(t.endswith("Knife") for t in objects) and any(
-        onto.objects[t].sliceable for t in objects if t in onto.objects)
+    slicing = bool(objects & KNIVES) and any(onto.objects[t].sliceable for t in objects if t in onto.objects)
     return len(objects) > 1 and not nested and not slicing
 
 
-# a treatment the text asks for says so: a verb of it, or the appliance where it is done
-TREATED_BY = {TaskType.PICK_HEAT_THEN_PLACE: ("heat", {"Microwave", "StoveBurner"}),
-              TaskType.PICK_COOL_THEN_PLACE: ("cool", {"Fridge"}),
-              TaskType.PICK_CLEAN_THEN_PLACE: ("clean", {"SinkBasin", "Faucet", "BathtubBasin"})}
+# a treatment the text asks for says so: a verb of it (segments.TREAT), or the appliance where it is done
+TREATED_AT = {"heat": {"Microwave", "StoveBurner"}, "cool": {"Fridge"}, "clean": {"SinkBasin", "Faucet", "BathtubBasin"}}
 
 
 def _untreated(text: str, pred) -> bool:
@@ -217,18 +215,16 @@ def _untreated(text: str, pred) -> bool:
     object where the text says nothing of that treatment ("The window is open and it's sunny. Put the
     cup in the sink." heated the cup): a goal nobody asked for. One sentence is left to the decoder,
     which has learnt what ALFRED's one-line goals leave unsaid ("put a wet sponge on the rack")."""
+    from robogpt_planner.model.predictor import one_sentence
     from robogpt_planner.model.segments import TREAT
-    from robogpt_planner.model.structure import named_types
+    from robogpt_planner.model.structure import TASK_OF, named_types
 
-    low = text.lower()
-    if len([s for s in re.split(r"[.!?;]+", low) if s.strip()]) < 2:
+    if one_sentence(text):
         return False
-    for g in pred.goals:
-        if g.task_type in TREATED_BY:
-            verbs, places = TREATED_BY[g.task_type]
-            if not TREAT[verbs].search(low) and not places & named_types(text):
-                return True
-    return False
+    decoded = {g.task_type for g in pred.goals}
+    low = text.lower()
+    return any(task in decoded and not TREAT[treat].search(low) and not TREATED_AT[treat] & named_types(text)
+               for treat, task in TASK_OF.items())
 
 
 def _settled(text: str, steps: list[str] | None, pred):

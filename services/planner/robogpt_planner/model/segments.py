@@ -133,14 +133,14 @@ def roles(words: list[str], found: list[Found], statement: bool = False) -> list
             prev_end = m.end
             continue
         between = words[prev_end:start]
-        role, prep = "entity", ""
+        role, prep, beside = "entity", "", _beside(between)
         for j in range(len(between) - 1, -1, -1):
             w = between[j]
             if (w == "from" or (w == "off" and out) or (w == "of" and j > 0 and between[j - 1] == "out")):
                 role = "source"
                 break
             if w in DEST:
-                prep = "" if _beside(between) else w  # "next to the sink" says where, not whither
+                prep = "" if beside else w  # "next to the sink" says where, not whither
                 if j > 0 and between[j - 1] == "from":  # "from inside the fridge"
                     role = "source"
                     break
@@ -151,13 +151,14 @@ def roles(words: list[str], found: list[Found], statement: bool = False) -> list
                 fetched = (w in STATIC or w == "on") and bool(out) and any(x in FETCH for x in words[:out[0].word])
                 role = "source" if located or fetched else "dest"  # "in the box on the shelf": both where it is
                 break
-        if role == "entity" and (_beside(between) or any(x.role == "dest" for x in out)):
+        if role == "entity" and (beside or any(x.role == "dest" for x in out)):
             role = "place"  # "left of the tomato", "on the counter by the other knife": where, not what
         out.append(Mention(m.type, start, role, prep))
         prev_end = m.end
+    verbless = bool(out) and set(words[:out[0].word]) <= BARE  # no verb before the object: "the lettuce in the fridge"
     for k, m in enumerate(out):
         later = out[k + 1:]
-        bare = k > 0 and set(words[:out[0].word]) <= BARE  # no verb before the object: "the lettuce in the fridge"
+        bare = k > 0 and verbless
         placed = bool(set(words[:m.word]) & PLACING)  # "put the mug in the microwave, then to ...": a placement
         if m.role == "dest" and not placed and m.prep in STATIC | {"on"} and any(
                 x.role == "dest" and x.prep and (x.prep in ("to", "onto") or bare) for x in later):

@@ -368,6 +368,7 @@ class _Reader:
             return None
         return goal
 
+
 _STATEMENT_WORDS = BARE | frozenset("just only but there is are 's we have got a".split())
 
 
