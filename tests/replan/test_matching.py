@@ -68,6 +68,7 @@ def test_raw_names_do_not_reach_the_papers_threshold(service):
         ("SaltShaker", ["PepperShaker", "Pot", "Bowl"], None),  # another condiment: a wrong object
         ("Watch", ["AlarmClock", "Box", "Dresser"], None),  # worn, not a bedside clock
         ("mixer tap", ["Faucet", "SinkBasin", "Mug"], "Faucet"),  # a compound names a kind of its head
+        ("kitchen tap's", ["Faucet", "SinkBasin", "Mug"], "Faucet"),  # ... a possessive head too
         ("toilet bowl", ["Bowl", "Toilet", "Cup"], "Toilet"),  # ... unless another word names a type
         ("Pencil", ["Pen", "Book", "Laptop"], "Pen"),
         ("Plate", ["Bowl", "Cup", "Pan"], "Bowl"),

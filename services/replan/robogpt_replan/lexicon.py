@@ -122,12 +122,17 @@ def load_lexicon() -> dict[str, TypeEntry]:
         last = word.split()[-1]
         return any(last == h or (last.endswith(h) and len(last) - len(h) >= 3) for h in heads(name))
 
+    def kind_names(lemmas: list[str], name: str) -> list[str]:
+        """A hyponym synset's names when one of them is headed by the type's; of those, the one-word
+        names ("biro" with "ballpoint pen") and the compounds headed by it: "slop basin" (with "slop
+        bowl") is a basin, so it stays out."""
+        names = [normalize_text(x) for x in lemmas]
+        if not any(headed(x, name) for x in names):
+            return []
+        return [x for x in names if not is_compound(x) or headed(x, name)]
+
     synonyms = {name: [normalize_text(x) for x in (w or {}).get("synonyms", [])] for name, w in wordnet.items()}
-    # a compound lemma of a kept synset names a kind of its own head: "slop basin" (with "slop bowl")
-    # is a basin, so it stays out; one-word lemmas come along ("biro" with "ballpoint pen")
-    kinds = {name: [normalize_text(x) for kind in (w or {}).get("hyponyms", [])
-                    if any(headed(normalize_text(x), name) for x in kind) for x in kind
-                    if not is_compound(normalize_text(x)) or headed(normalize_text(x), name)]
+    kinds = {name: [x for kind in (w or {}).get("hyponyms", []) for x in kind_names(kind, name)]
              for name, w in wordnet.items()}
     extra = {name: synonyms[name] + kinds[name] for name in wordnet}
     claims: dict[str, set[str]] = {}

@@ -114,11 +114,12 @@ class EmbeddingMatcher:
         name_rows = [self._name_rows[c] for c in cands]
         name_offsets = np.cumsum([0] + [len(r) for r in name_rows[:-1]])
         names = np.maximum.reduceat(cosines(a, self._views[np.concatenate(name_rows)]).max(axis=0), name_offsets)
+        kind_of = self.kind_of(phrase) if phrase is not None else None
         scored = []
         for i, c in enumerate(cands):
             s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
             if phrase is not None:
-                s = max(s, self.spelling(phrase, c), self.headed(phrase, c))
+                s = max(s, self.spelling(phrase, c), HEAD if kind_of in self._one_word[c] else 0.0)
             scored.append((s, float(names[i]), query.pixels.get(c, 0), float(gloss[i]), c))
         # equal scores (two of one kind): the better-observed object first, then the closer name,
         # then the closer description
@@ -132,21 +133,20 @@ class EmbeddingMatcher:
         best = max(SequenceMatcher(None, phrase, name).ratio() for name in self.lexicon[candidate].names)
         return round(best, 4) if best >= SPELLING else 0.0
 
-    def headed(self, phrase: str, candidate: str) -> float:
-        """HEAD when `phrase` is a compound naming a kind of the candidate: its head word is one of
-        the candidate's one-word names and no other words of it name a type ("mixer tap": a tap;
-        not "toilet bowl" or "pepper pot", whose first word names the toilet and the pepper shaker),
-        else 0. An embedding of the whole phrase weighs the modifier as much as the head."""
+    def kind_of(self, phrase: str) -> str | None:
+        """The head word of `phrase` when it is a compound naming a kind of that head: no other
+        words of it name a type ("mixer tap": a tap; not "toilet bowl" or "pepper pot", whose first
+        word names the toilet and the pepper shaker), else None. A candidate one of whose one-word
+        names it is scores at least HEAD: an embedding of the whole phrase weighs the modifier as much
+        as the head."""
         words = phrase.split()
+        if len(words) < 2:
+            return None
         head = head_word(phrase)
-        if len(words) < 2 or head not in self._one_word[candidate]:
-            rest = []
-        else:
-            rest = words[:len(words) - 1 - words[::-1].index(head)]
-        if not rest:
-            return 0.0
+        bare = [w.removesuffix("'s") for w in words]  # head_word drops a possessive: "kitchen tap's"
+        rest = words[:len(bare) - 1 - bare[::-1].index(head)]
         spans = (" ".join(rest[i:j]) for i in range(len(rest)) for j in range(i + 1, len(rest) + 1))
-        return 0.0 if any(x in self._all_names for x in spans) else HEAD
+        return None if not rest or any(x in self._all_names for x in spans) else head
 
     async def ranked(self, query: Query) -> list[tuple[str, float]]:
         """`rank`, with the model (unseen free text) run off the event loop."""
