@@ -54,7 +54,8 @@ def test_abstention_leaves_the_plan_unchanged(client):
             "plan": [{"action": "Navigate", "object": "Fork"}, {"action": "Pickup", "object": "Fork"}]}
     out = client.post("/replan", json=body).json()
     assert out["replacement"] is None and out["replaced_steps"] == []
-    assert out["plan"] == body["plan"] and out["ranked"][0]["similarity"] == out["similarity"] < 0.75
+    assert out["plan"] == body["plan"] and out["similarity"] < 0.75
+    assert all(r["fails"][0] == "another kind than Fork: fork" for r in out["ranked"])
 
 
 def test_free_text_target_and_normalised_candidates(client):

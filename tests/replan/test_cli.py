@@ -34,7 +34,7 @@ def test_calibrate_reports_the_held_out_folds():
 def test_eval_table_and_threshold(tmp_path):
     f = tmp_path / "cases.jsonl"
     f.write_text('{"target": "couch", "inventory": ["Sofa", "Bed"], "expected": "Sofa"}\n'
-                 '{"target": "Fork", "inventory": ["Pencil"], "expected": null, "acceptable": []}\n')
+                 '{"target": "banana", "inventory": ["Pencil"], "expected": null, "acceptable": []}\n')
     r = runner.invoke(app, ["eval", str(f)])
     assert r.exit_code == 0 and "100.0%" in r.output, r.output
     r = runner.invoke(app, ["eval", str(f), "--json", "--threshold", "0.0"])

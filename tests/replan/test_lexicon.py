@@ -43,7 +43,8 @@ def test_kinds_group_stand_ins_and_isolate_the_rest():
         by_kind.setdefault(e.kind, set()).add(e.name)
     assert {"Desk", "DiningTable", "CoffeeTable", "SideTable", "CounterTop"} <= by_kind["flat surface"]
     assert by_kind["drinking cup"] == {"Cup", "Mug"}
-    assert by_kind["utensil"] == {"Fork", "Spoon", "Ladle", "Spatula"} and by_kind["knife"] == {"Knife", "ButterKnife"}
+    assert by_kind["spoon"] == {"Spoon", "Ladle"} and by_kind["fork"] == {"Fork"} and by_kind["turner"] == {"Spatula"}
+    assert by_kind["knife"] == {"Knife", "ButterKnife"}  # a utensil stands in for one of the same use
     assert by_kind["cookware"] == {"Pot", "Pan", "Kettle"} and by_kind["seat"] >= {"ArmChair", "Sofa", "Chair"}
     # is_a only answers free text: "cutlery" finds a Spoon, the type Fork does not
     assert "cutlery" in lex["Spoon"].text_views and "cutlery" not in lex["Spoon"].type_views

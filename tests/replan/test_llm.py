@@ -15,7 +15,7 @@ from robogpt_shared.contracts.replan import LLMBadResponse
 from tests.support.ready import ready_client
 from tests.replan.fake_openai import FakeOpenAI
 
-BODY = {"target": "CoffeeTable", "candidates": [{"object_type": "CoffeeMachine"}, {"object_type": "DiningTable"}],
+BODY = {"target": "CoffeeTable", "candidates": [{"object_type": "SideTable"}, {"object_type": "DiningTable"}],
         "strategy": "llm", "plan": [{"action": "Navigate", "object": "CoffeeTable"}]}
 
 
@@ -44,15 +44,15 @@ def test_llm_choice_is_used_and_the_plan_rewritten(llm_client, fake):
     r = llm_client.post("/replan", json=BODY)
     assert r.status_code == 200, r.text
     out = r.json()
-    # the fake picks the first name sharing a word ("coffee machine"), the embedding strategy would
-    # not; it passes the role check (a receptacle, as a CoffeeTable is)
-    assert out["strategy"] == "llm" and out["replacement"] == "CoffeeMachine"
-    assert out["plan"] == [{"action": "Navigate", "object": "CoffeeMachine"}]
+    # the fake picks the first name sharing a word ("side table"), the embedding strategy would
+    # not (a tie of one kind, broken by the closer name); it passes the role check (a flat surface)
+    assert out["strategy"] == "llm" and out["replacement"] == "SideTable"
+    assert out["plan"] == [{"action": "Navigate", "object": "SideTable"}]
     assert out["ranked"][0]["object_type"] == "DiningTable"  # embedding scores still reported
     sent = fake.requests[-1]
     assert sent["path"] == "/v1/chat/completions" and sent["auth"] == "Bearer sk-test"
     assert sent["body"]["model"] == "fake-chat" and sent["body"]["messages"][0]["role"] == "system"
-    assert "Objects present: CoffeeMachine, DiningTable" in sent["body"]["messages"][-1]["content"]
+    assert "Objects present: SideTable, DiningTable" in sent["body"]["messages"][-1]["content"]
 
 
 def test_llm_choice_that_cannot_do_what_the_target_does_is_refused(llm_client, fake):
@@ -63,7 +63,7 @@ def test_llm_choice_that_cannot_do_what_the_target_does_is_refused(llm_client, f
     out = llm_client.post("/replan", json=body).json()
     assert out["replacement"] is None and out["plan"] == body["plan"] and len(fake.requests) == 1
     lamp = next(r for r in out["ranked"] if r["object_type"] == "DeskLamp")
-    assert lamp["fails"] == ["receptacle, as Desk is"]
+    assert lamp["fails"] == ["another kind than Desk: flat surface", "receptacle, as Desk is"]
 
 
 def test_default_strategy_makes_no_llm_call(llm_client, fake):

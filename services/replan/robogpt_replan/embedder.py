@@ -86,6 +86,13 @@ class SentenceEmbedder:
         self._pinned = loaded.pinned
         self._model = loaded.model
 
+    def is_word(self, word: str) -> bool:
+        """Whether `word` is a whole word of the model's vocabulary (30 k WordPiece entries, lower
+        case): "baseball" is, "toliet" is not (it is cut into pieces)."""
+        if self._model is None:
+            raise RuntimeError("the embedding model is not loaded")
+        return word.lower() in self._model.tokenizer.vocab
+
     def pin(self, texts: Sequence[str]) -> np.ndarray:
         """Embed and keep for the life of the process (the ontology phrases)."""
         rows = self.encode(texts)

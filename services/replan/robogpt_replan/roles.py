@@ -18,7 +18,11 @@ gives the target type itself (`OWN`: pickupable, receptacle, openable, toggleabl
 plan uses it yet: the stand-in takes the target's place in the rest of the task, and a thing that
 cannot do what the named thing does is another kind of thing. A Pot holds food and a Kettle holds
 nothing, so a Kettle is no Pot, whatever family they share; a Chair offers no interaction an ArmChair
-lacks, so an ArmChair stands in for it.
+lacks, so an ArmChair stands in for it. And it must be a thing of the target type's kind (the
+lexicon's `kind`: what stands in for the use), share one of its names, or be a kind of it (its is_a
+names the target: a BathtubBasin is a bathtub). Two ontology types whose names merely sound alike
+are not substitutes: a Cup is no Pot (their names' cosine is 0.81), a Fork no Spoon (one spears,
+the other scoops), a PaperTowel no HandTowel.
 
 Every check is read from the ontology (ALFRED's object flags and receptacle rules), so a pot is
 never a fridge and a spoon never cuts, however close their embeddings are.
@@ -31,6 +35,7 @@ from collections.abc import Sequence
 from robogpt_shared.contracts.plan import Action, PlanStep
 from robogpt_shared.contracts.replan import Needs
 from robogpt_shared.ontology import canonical_type, load_ontology
+from robogpt_replan.lexicon import load_lexicon
 
 CUTTERS = frozenset({"Knife", "ButterKnife"})
 TREATS = {"Microwave": "heatable", "Fridge": "coolable", "SinkBasin": "cleanable"}
@@ -73,13 +78,24 @@ def merge(*needs: Needs | None) -> Needs:
                  fits_in=sorted({canonical_type(f) or f for n in given for f in n.fits_in}))
 
 
+def kindred(candidate: str, target_type: str) -> bool:
+    """Whether `candidate` can stand in for the ontology type `target_type` at all: the same kind, a
+    name in common, or a kind of it."""
+    lexicon = load_lexicon()
+    mine, theirs = lexicon[target_type], lexicon[candidate]
+    return mine.kind == theirs.kind or not set(mine.names).isdisjoint((*theirs.names, *theirs.is_a))
+
+
 def failures(candidate: str, needs: Needs, target_type: str | None = None) -> list[str]:
     """The role checks `candidate` fails ([] when it can play the role); with `target_type`, also
-    each interaction of the target type's own that it lacks ("receptacle, as Pot is")."""
+    whether it is another kind of thing ("another kind than Pot: cookware") and each interaction of
+    the target type's own that it lacks ("receptacle, as Pot is")."""
     onto = load_ontology()
     info = onto.objects[candidate]
     out = []
     if target_type is not None and target_type != candidate:
+        if not kindred(candidate, target_type):
+            out.append(f"another kind than {target_type}: {load_lexicon()[target_type].kind}")
         own = onto.objects[target_type]
         out += [f"{flag}, as {target_type} is" for flag in OWN if getattr(own, flag) and not getattr(info, flag)]
     for a in needs.affordances:

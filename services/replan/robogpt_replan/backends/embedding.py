@@ -51,6 +51,7 @@ class EmbeddingMatcher:
         self._gloss_row: dict[str, int] = {}
         self._one_word = {n: frozenset(p for p in e.names if not is_compound(p)) for n, e in self.lexicon.items()}
         self._all_names = frozenset(p for e in self.lexicon.values() for p in e.names)
+        self._one_word_names = frozenset(p for names in self._one_word.values() for p in names)
 
     @property
     def ready(self) -> bool:
@@ -80,10 +81,19 @@ class EmbeddingMatcher:
         """The free text to embed for this query, or None when the target is an ontology type."""
         return None if query.target_type else normalize_text(query.target)
 
-    @staticmethod
-    def texts(phrase: str) -> list[str]:
+    def closed_head(self, phrase: str) -> str | None:
+        """The head of a closed compound: one word that starts with a one-word ontology name and ends
+        in a word the model knows ("pillowcase": a case, not a pillow; "cupboard": a board), else None."""
+        if is_compound(phrase):
+            return None
+        for n in range(len(phrase) - 3, 2, -1):
+            if phrase[:n] in self._one_word_names and self.embedder.is_word(phrase[n:]):
+                return phrase[n:]
+        return None
+
+    def texts(self, phrase: str) -> list[str]:
         """What is embedded for a free-text target: the phrase and its head word."""
-        return [phrase, head_word(phrase)]
+        return [phrase, self.closed_head(phrase) or head_word(phrase)]
 
     def rank(self, query: Query, target_vecs: np.ndarray | None = None) -> list[tuple[str, float]]:
         """Every candidate with its similarity, best first (`target_vecs`: `texts(phrase)`, embedded)."""
@@ -106,6 +116,8 @@ class EmbeddingMatcher:
         theirs = np.concatenate(rows)
         pairs = cosines(a, self._views[theirs])
         both = a_compound[:, None] & self._compound[theirs][None, :]
+        if phrase is not None and self.closed_head(phrase):  # a closed compound names its last part
+            both = np.ones_like(both)
         if both.any():  # two compounds count at most as much as their heads agree
             pairs = np.where(both, np.minimum(pairs, cosines(a_head, self._heads[theirs])), pairs)
         per_view = pairs.max(axis=0)
@@ -119,7 +131,8 @@ class EmbeddingMatcher:
         for i, c in enumerate(cands):
             s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
             if phrase is not None:
-                s = max(s, self.spelling(phrase, c), HEAD if kind_of in self._one_word[c] else 0.0)
+                named = kind_of is not None and not self._one_word[c].isdisjoint((kind_of, f"{kind_of}s", kind_of.removesuffix("s")))
+                s = max(s, self.spelling(phrase, c), HEAD if named else 0.0)
             scored.append((s, float(names[i]), query.pixels.get(c, 0), float(gloss[i]), c))
         # equal scores (two of one kind): the better-observed object first, then the closer name,
         # then the closer description
@@ -129,7 +142,13 @@ class EmbeddingMatcher:
     def spelling(self, phrase: str, candidate: str) -> float:
         """How closely `phrase` is spelled like one of the candidate's names: the best
         difflib ratio when it is at least SPELLING (a typo: "toliet", "micowave"), else 0. A
-        sentence embedding reads a misspelt word as another word; the letters do not."""
+        sentence embedding reads a misspelt word as another word; the letters do not. A phrase of
+        words the model knows whole is no typo: "baseball" is not "basketball" (0.89)."""
+        joined = phrase.replace(" ", "").replace("-", "")
+        if any(joined == name.replace(" ", "") for name in self.lexicon[candidate].names):
+            return 1.0  # spaced apart or run together: "night stand", "trashcan"
+        if all(self.embedder.is_word(w) for w in phrase.split()):
+            return 0.0
         best = max(SequenceMatcher(None, phrase, name).ratio() for name in self.lexicon[candidate].names)
         return round(best, 4) if best >= SPELLING else 0.0
 

@@ -4,11 +4,13 @@
 # AI2-THOR object descriptions, for every type, not tuned case by case on the dev set.
 #   aliases: other names for the same thing ("couch" for Sofa); the split type name is added by code.
 #   kind:    the class within which things stand in for each other in a household task, as people
-#            substitute when the named thing is absent: a utensil for a utensil (fork, spoon, ladle,
-#            spatula), cookware for cookware, a dish for a dish, a seat for a seat, a writing tool for
-#            a writing tool, a flat surface for a flat surface, a timepiece for a timepiece. Knives
-#            are their own kind (they cut). What a class alone would allow is guarded by the role
-#            check (robogpt_replan.roles): a pot is no fridge, a spoon does not cut.
+#            substitute when the named thing is absent: a utensil for a utensil of the same use (a
+#            ladle for a spoon: both scoop; a fork spears and a spatula flips, so each is its own
+#            kind, as replan_dev's Fork case says), cookware for cookware, a dish for a dish, a seat
+#            for a seat, a writing tool for a writing tool, a flat surface for a flat surface.
+#            Knives are their own kind (they cut). For a type target, another kind is refused by the
+#            role check (robogpt_replan.roles.kindred), which also guards what a kind alone would
+#            allow: a pot is no fridge, a spoon does not cut.
 #   is_a:    broader categories a person may name instead ("fruit", "seat"). Matched only when the
 #            target is free text: asking for "cutlery" may be answered by a Spoon, but asking for the
 #            type Fork is not asking for any cutlery, and the type Curtains is not any curtain.
@@ -48,7 +50,7 @@ Dresser: {aliases: [dresser, chest of drawers, bureau], kind: flat surface, is_a
 Egg: {aliases: [egg, chicken egg], kind: egg, is_a: [food], gloss: a hen's egg}
 FloorLamp: {aliases: [floor lamp, standing lamp], kind: lamp, is_a: [lamp, light], gloss: a tall lamp that stands on the floor}
 Footstool: {aliases: [footstool, foot stool, footrest], kind: seat, is_a: [stool, seat, furniture], gloss: a low stool to rest the feet on}
-Fork: {aliases: [fork], kind: utensil, is_a: [cutlery, utensil], gloss: a pronged utensil for eating}
+Fork: {aliases: [fork], kind: fork, is_a: [cutlery, utensil], gloss: a pronged utensil for eating}
 Fridge: {aliases: [fridge, refrigerator], kind: fridge, is_a: [kitchen appliance, appliance], gloss: a cold cabinet that keeps food cool}
 GarbageCan: {aliases: [garbage can, trash can, trash bin, wastebasket, bin], kind: garbage can, is_a: [container], gloss: a bin for rubbish}
 Glassbottle: {aliases: [glass bottle, bottle], kind: bottle, is_a: [container], gloss: an empty glass bottle}
@@ -58,7 +60,7 @@ HousePlant: {aliases: [house plant, potted plant, plant], kind: plant, is_a: [de
 Kettle: {aliases: [kettle, tea kettle, teapot], kind: cookware, is_a: [cookware], gloss: a pot with a spout for boiling water}
 KeyChain: {aliases: [key chain, keys, key ring], kind: keys, is_a: [personal item], gloss: a ring holding a set of keys}
 Knife: {aliases: [knife, kitchen knife], kind: knife, is_a: [cutlery, utensil], gloss: a sharp blade for cutting food}
-Ladle: {aliases: [ladle], kind: utensil, is_a: [utensil], gloss: a deep long-handled spoon for serving soup}
+Ladle: {aliases: [ladle], kind: spoon, is_a: [utensil], gloss: a deep long-handled spoon for serving soup}
 Laptop: {aliases: [laptop, laptop computer, computer], kind: computer, is_a: [electronic device], gloss: a portable computer}
 LaundryHamper: {aliases: [laundry hamper, hamper, laundry basket], kind: hamper, is_a: [container], gloss: a basket for dirty clothes}
 LaundryHamperLid: {aliases: [laundry hamper lid, hamper lid], kind: lid, is_a: [lid], gloss: the lid of a laundry hamper}
@@ -94,8 +96,8 @@ SinkBasin: {aliases: [sink basin, sink, washbasin, wash basin], kind: basin, is_
 SoapBar: {aliases: [soap bar, bar of soap, soap], kind: soap, is_a: [toiletries], gloss: a solid bar of soap}
 SoapBottle: {aliases: [soap bottle, soap dispenser, liquid soap], kind: soap, is_a: [bottle, toiletries], gloss: a pump bottle of liquid soap}
 Sofa: {aliases: [sofa, couch, settee], kind: seat, is_a: [seat, furniture], gloss: a long upholstered seat for several people}
-Spatula: {aliases: [spatula, turner], kind: utensil, is_a: [utensil], gloss: a flat utensil for flipping food}
-Spoon: {aliases: [spoon], kind: utensil, is_a: [cutlery, utensil], gloss: a utensil with a small shallow bowl for eating}
+Spatula: {aliases: [spatula, turner], kind: turner, is_a: [utensil], gloss: a flat utensil for flipping food}
+Spoon: {aliases: [spoon], kind: spoon, is_a: [cutlery, utensil], gloss: a utensil with a small shallow bowl for eating}
 SprayBottle: {aliases: [spray bottle, spray], kind: spray bottle, is_a: [bottle, cleaning tool], gloss: a bottle with a trigger that sprays liquid}
 Statue: {aliases: [statue, figurine, sculpture], kind: statue, is_a: [decoration], gloss: a small carved figure}
 StoveBurner: {aliases: [stove burner, burner, stove, hob], kind: stove, is_a: [kitchen appliance], gloss: a ring on a stove that heats a pan}
