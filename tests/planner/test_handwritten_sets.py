@@ -60,6 +60,10 @@ FROZEN = {
         "ce951c2812e3cde986c2156c3e1f1daa7913c850c759f81a4ecbfe24562d19c6",
         dict.fromkeys(("quantity", "prefix", "compound", "long"), 10),
     ),
+    "handwritten_probe4.jsonl": (  # every block, written after probe3's fixes (2026-12-18, evening)
+        "a2e2d2d9c9948a69bb0a4033d908942ae220d0c4ae9a2499ab524b3e47f48a88",
+        dict.fromkeys(("hidden", "compound", "long", "prefix"), 6) | dict.fromkeys(("quantity", "alfred"), 3),
+    ),
 }
 GENERATOR_PHRASED = {  # probe records the generator phrases (data/planner/README.md)
     "hw-probe-hidden-01", "hw-probe-hidden-03", "hw-probe-hidden-10", "hw-probe-hidden-12",
@@ -73,6 +77,10 @@ GENERATOR_PHRASED = {  # probe records the generator phrases (data/planner/READM
     "hw-probe3-long-03", "hw-probe3-prefix-01", "hw-probe3-prefix-02", "hw-probe3-prefix-03",
     "hw-probe3-prefix-05", "hw-probe3-prefix-06", "hw-probe3-prefix-07", "hw-probe3-prefix-08",
     "hw-probe3-prefix-09", "hw-probe3-quantity-01", "hw-probe3-quantity-06", "hw-probe3-quantity-08",
+    "hw-probe4-alfred-01", "hw-probe4-alfred-02", "hw-probe4-compound-01", "hw-probe4-compound-02",
+    "hw-probe4-compound-03", "hw-probe4-compound-05", "hw-probe4-compound-06", "hw-probe4-hidden-02",
+    "hw-probe4-hidden-04", "hw-probe4-prefix-01", "hw-probe4-prefix-02", "hw-probe4-prefix-04",
+    "hw-probe4-prefix-05", "hw-probe4-prefix-06", "hw-probe4-quantity-01", "hw-probe4-quantity-02",
 }
 PREFIXED = {"dev": 10, "test": 5, "probe3": 5}  # records with an environment prefix field, at least
 FIELDS = {"id", "category", "instruction", "prefix", "plan", "notes"}
@@ -206,6 +214,7 @@ def test_none_are_training_data(generated):
     if built.exists():
         seen |= {norm(r["instruction"]) for r in read_jsonl(built)}
     clash = [r["id"] for r in ALL if norm(r["instruction"]) in seen]
-    # the one probe record whose instruction is a plain ALFRED line: what it tests is its prefix, a
-    # statement that must change nothing ("The window is open and it's sunny.")
-    assert clash == ["hw-probe3-prefix-07"]
+    # the two probe records whose instruction is a plain ALFRED line: what they test is the prefix, a
+    # statement that must change nothing ("The window is open and it's sunny.", "The kitchen has a
+    # fridge and a dining table.")
+    assert clash == ["hw-probe3-prefix-07", "hw-probe4-prefix-04"]
