@@ -44,9 +44,10 @@ def test_missing_weights_mean_unavailable_with_a_reason(tmp_path: Path) -> None:
         asyncio.run(backend.plan(PlanRequest(instruction="Put the apple in the fridge.")))
 
 
-def test_prefix_goes_before_the_instruction() -> None:
-    text, steps = model_input(PlanRequest(instruction="Heat an egg.", prefix="There is no microwave.", steps=[" ", "go"]))
-    assert text == "There is no microwave. Heat an egg." and steps == ["go"]
+def test_the_decoder_reads_the_instruction_and_the_structure_the_prefix_too() -> None:
+    instruction, text, steps = model_input(
+        PlanRequest(instruction="Heat an egg.", prefix="There is no microwave.", steps=[" ", "go"]))
+    assert instruction == "Heat an egg." and text == "There is no microwave. Heat an egg." and steps == ["go"]
 
 
 def test_loaded_weights_answer_with_a_valid_plan_or_a_422(tiny_weights: Path) -> None:

@@ -69,7 +69,8 @@ _NEG_AFTER = re.compile(
     rf"\b{_TERM}\s*(?:'s\s+|is\s+|are\s+|was\s+|has\s+|have\s+|seems\s+|appears\s+)*(?:not\s+|n't\s+|been\s+)*"
     r"(?:broken|dead|missing|gone|clogged|blocked|jammed|unavailable|unusable|not usable|out of (?:order|use|service|action)|"
     r"can't be used|cannot be used|doesn't|does not|"
-    r"won't|will not|isn't|is not|not working|off limits|busted|kaput|unplugged|has no|have no|is without)\b"
+    r"won't|will not|isn't|is not|not working|(?:stopped|quit) working|broke(?: down)?|died|gave out|"
+    r"on the fritz|out of commission|off limits|busted|kaput|unplugged|has no|have no|is without)\b"
 )
 # a clause is one statement: "the microwave is broken, so use the stove" is two
 _CLAUSE = re.compile(r"[.;!?:,()]|\s-+>?\s|\b(?:and|then|though|before|while|so|but)\b")

@@ -61,13 +61,15 @@ def mentions_an_object(text: str) -> bool:
     return False
 
 
-def model_input(request: PlanRequest) -> tuple[str, list[str] | None]:
-    """What the model reads: the environment prefix, then the instruction; the steps, if any."""
-    text = request.instruction.strip()
+def model_input(request: PlanRequest) -> tuple[str, str, list[str] | None]:
+    """What the model reads: the instruction (the decoder's input), the environment prefix and the
+    instruction (the structure's and the environment's), and the steps, if any."""
+    instruction = request.instruction.strip()
+    text = instruction
     if request.prefix and request.prefix.strip():
         text = f"{request.prefix.strip()} {text}"
     steps = [s for s in request.steps or () if s.strip()] or None
-    return text, steps
+    return instruction, text, steps
 
 
 class RoboBackend:
@@ -119,23 +121,22 @@ class RoboBackend:
             return None
         return self._error or "loading the robo weights"
 
-    def _predict(self, text: str, steps: list[str] | None):
+    def _predict(self, instruction: str, text: str, steps: list[str] | None):
         from robogpt_planner.model.constrained_decode import NoValidPlan
 
         with self._lock:  # one forward pass at a time: torch threads are set per process
             try:
-                pred = self._model.predict(text, steps)
+                pred = self._model.predict(instruction, steps)
             except NoValidPlan as exc:
                 pred = exc
         return _settled(text, steps, pred)
 
-    def _checked(self, request: PlanRequest) -> tuple[str, list[str] | None]:
-        """The model's input (goal text, steps) of a request; 422 when it names no known object. A
-        prefix makes the goal text several sentences, which the model reads without the prior."""
-        text, steps = model_input(request)
+    def _checked(self, request: PlanRequest) -> tuple[str, str, list[str] | None]:
+        """The model's input (`model_input`) of a request; 422 when it names no known object."""
+        instruction, text, steps = model_input(request)
         if not mentions_an_object(" ".join([text, *(steps or ())])):
             raise UnplannableInstruction("the instruction names no object the robot knows")
-        return text, steps
+        return instruction, text, steps
 
     @staticmethod
     def _answer(pred) -> BackendPlan:
@@ -156,7 +157,7 @@ class RoboBackend:
         if self._model is None:
             raise BackendUnavailable(self.not_ready_reason() or "not ready")
         out: list[BackendPlan | ServiceError | None] = [None] * len(requests)
-        todo: list[tuple[int, tuple[str, list[str] | None]]] = []
+        todo: list[tuple[int, tuple[str, str, list[str] | None]]] = []
         for i, request in enumerate(requests):
             try:
                 todo.append((i, self._checked(request)))
@@ -165,9 +166,9 @@ class RoboBackend:
 
         def run():
             with self._lock:
-                return self._model.predict_batch([item for _, item in todo])
+                return self._model.predict_batch([(instruction, steps) for _, (instruction, _, steps) in todo])
 
-        for (i, (text, steps)), pred in zip(todo, await asyncio.to_thread(run), strict=True):
+        for (i, (_, text, steps)), pred in zip(todo, await asyncio.to_thread(run), strict=True):
             try:
                 out[i] = self._answer(_settled(text, steps, pred))
             except ServiceError as exc:
@@ -206,42 +207,25 @@ def _unnested(goals) -> bool:
     return len(objects) > 1 and not nested and not slicing
 
 
-# a treatment the text asks for says so: a verb of it (segments.TREAT), or the appliance where it is done
-TREATED_AT = {"heat": {"Microwave", "StoveBurner"}, "cool": {"Fridge"}, "clean": {"SinkBasin", "Faucet", "BathtubBasin"}}
-
-
-def _untreated(text: str, pred) -> bool:
-    """Text of several sentences (a statement before the instruction), whose decoded goal treats the
-    object where the text says nothing of that treatment ("The window is open and it's sunny. Put the
-    cup in the sink." heated the cup): a goal nobody asked for. One sentence is left to the decoder,
-    which has learnt what ALFRED's one-line goals leave unsaid ("put a wet sponge on the rack")."""
-    from robogpt_planner.model.predictor import one_sentence
-    from robogpt_planner.model.segments import TREAT
-    from robogpt_planner.model.structure import TASK_OF, named_types
-
-    if one_sentence(text):
-        return False
-    decoded = {g.task_type for g in pred.goals}
-    low = text.lower()
-    return any(task in decoded and not TREAT[treat].search(low) and not TREATED_AT[treat] & named_types(text)
-               for treat, task in TASK_OF.items())
-
-
 def _settled(text: str, steps: list[str] | None, pred):
     """The decoder's reading, or the structure's (`model/structure.py`) where the text's structure
-    says more than one plain ALFRED goal: several goals, a count, a container, an environment.
+    says more than one plain ALFRED goal (several goals, a count, a container, an environment) or the
+    text is several sentences (a statement, a story, step-by-step lines in one goal: ALFRED's goals,
+    which the decoder learnt, are one sentence; it read "Pick the mug up and take it to the shelf" after
+    "Go left to the desk" as a placement on the desk, and heated a cup after "The window is open").
     Goal only: with steps, the decoder reads them. Raises `UnplannableInstruction` when neither
     gives a plan, or when the decoder's program names an object the text never does and the
     structure has no reading (refuse rather than invent)."""
     from robogpt_shared.plan import adapt, expand_all, parse_environment
 
     from robogpt_planner.model.constrained_decode import NoValidPlan, alfred_like
-    from robogpt_planner.model.predictor import Prediction
+    from robogpt_planner.model.predictor import Prediction, one_sentence, without_courtesy
     from robogpt_planner.model.structure import named_types, read_structure
 
     goals = None if steps else read_structure(text)
     failed = isinstance(pred, NoValidPlan)
-    if goals is not None and (failed or _structural(goals) or not alfred_like(pred) or _untreated(text, pred)):
+    several = not one_sentence(without_courtesy(text) or text)  # "Hi robot, could you ...? Thanks!" is one
+    if goals is not None and (failed or _structural(goals) or not alfred_like(pred) or several):
         return Prediction(goals, expand_all(goals), 0.0, getattr(pred, "seconds", 0.0))
     if failed:
         raise UnplannableInstruction(f"no valid plan for this instruction: {pred}",

@@ -62,6 +62,7 @@ NUMBERS = {"two": 2, "three": 3, "four": 4, "five": 5, "2": 2, "3": 3, "4": 4, "
 ORDINALS = {"second": 2, "another": None, "third": 3, "fourth": 4}
 _WITH = frozenset({"with", "containing", "holding"})
 _BESIDE = frozenset("left right front behind next beside near between by".split())
+RELATIVE = frozenset("under beneath below above over near beside by behind".split())  # where, beside another
 
 
 @dataclass(frozen=True)
@@ -150,6 +151,8 @@ def roles(words: list[str], found: list[Found], statement: bool = False) -> list
                 located = located or _is_source_here(words, prev_end + j)
                 fetched = (w in STATIC or w == "on") and bool(out) and any(x in FETCH for x in words[:out[0].word])
                 role = "source" if located or fetched else "dest"  # "in the box on the shelf": both where it is
+                if role == "dest" and w in RELATIVE and out and out[-1].role == "source" and set(between[:j]) <= BARE:
+                    role = "place"  # "from the cabinet under the sink": where the source is
                 break
         if role == "entity" and (beside or any(x.role == "dest" for x in out)):
             role = "place"  # "left of the tomato", "on the counter by the other knife": where, not what

@@ -194,9 +194,9 @@ class _Reader:
                 targets = [e]
             if not targets and self.units and (pointing or treat or sliced or light):
                 last = self.units[-1]
-                if dests and last.dest in TREATED_IN and not last.treat and not last.mrecep:
-                    last.treat.add(TREATED_IN[last.dest])  # "a spin in the microwave; then it sits on a plate"
-                    last.dest = None
+                if dests and last.dest in TREATED_IN and last.treat <= {TREATED_IN[last.dest]} and not last.mrecep:
+                    last.treat.add(TREATED_IN[last.dest])  # "a spin in the microwave; then it sits on a plate",
+                    last.dest = None  # "put it in the sink and wash it. Then put it back in the fridge"
                 elif (treat or light) and not dests and not sliced and not last.treat and not last.lamp \
                         and not last.mrecep:
                     last.treat |= treat  # "leave an apple on the counter, but chill it first"
