@@ -114,6 +114,25 @@ def test_places_that_are_no_sources(text, obj, parent):
         assert (g.object, g.container, g.parent) == (obj, None, parent)
 
 
+def test_a_place_beside_the_source_says_where_the_source_is():
+    (g,) = one("Grab the spoon from the drawer by the stove and put it in the sink.")
+    assert (g.task_type, g.container, g.parent) == (T.PICK_AND_PLACE_SIMPLE, "Drawer", "SinkBasin")
+    (g,) = one("Put the apple from the counter inside the fridge.")  # "inside" after a source: the destination
+    assert g.parent == "Fridge"
+
+
+def test_the_basin_of_a_treatment_gives_way_to_a_later_destination():
+    (g,) = one("Put the cup in the sink and rinse it. After that put it back on the shelf.")
+    assert (g.task_type, g.parent) == (T.PICK_CLEAN_THEN_PLACE, "Shelf")
+
+
+def test_a_knife_picked_up_to_slice_or_put_down_is_the_tool():
+    (g,) = one("Grab the knife. Chop the tomato. Put the knife down and put a slice in the bowl.")
+    assert (g.object, g.sliced, g.parent) == ("Tomato", True, "Bowl")
+    goals = one("Cut an apple and put a slice on the plate, then rinse the knife and put it in the drawer.")
+    assert [(g.object, g.parent) for g in goals] == [("Apple", "Plate"), ("Knife", "Drawer")]  # a goal of its own
+
+
 def test_the_fridge_as_a_noun_is_no_cooling():
     (g,) = one("Take the lettuce out of the refrigerator and put it on the counter.")
     assert (g.task_type, g.container, g.parent) == (T.PICK_AND_PLACE_SIMPLE, "Fridge", "CounterTop")

@@ -100,6 +100,14 @@ def test_prefix_switches_to_the_stove(robo: RoboBackend) -> None:
     assert "Navigate StoveBurner" in [s.text for s in result.steps]
 
 
+@pytest.mark.parametrize("prefix", ["The faucet works fine.", "The kitchen has a fridge and a table.",
+                                    "Our microwave quit working; use a pan on the stove."])
+def test_a_prefix_is_a_constraint_not_a_goal(robo: RoboBackend, prefix: str) -> None:
+    text = "Wash the bowl and put it in the fridge."
+    alone = [s.text for s in plan(robo, text).steps]
+    assert [s.text for s in plan(robo, text, prefix=prefix).steps] == alone  # no treatment or place it names
+
+
 def test_tasks_said_in_sequence_are_read_one_clause_at_a_time(robo: RoboBackend) -> None:
     # read whole, the decoder finds two of the three goals
     text = ("Move a spray bottle to the counter; then move a cool lettuce into the cooking pot, "

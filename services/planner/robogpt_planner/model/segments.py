@@ -44,6 +44,7 @@ PASSIVE = LOCATIVE | frozenset("put placed set away been tucked stashed shoved".
 SEARCH = frozenset("look search check rummage".split())
 # verbs that take an object from where it is: "find the soap inside the cabinet", "take the cup on the table"
 FETCH = SEARCH | frozenset("find grab fetch retrieve remove pull collect dig take pick".split())
+FETCH |= frozenset("cut slice chop dice halve".split())  # "cut the bread on the table": where it lies
 STATIC = frozenset("in inside within".split())  # a place, not a direction
 # verbs whose "in / on C" is where the object goes (unlike move / take / bring, whose "in C" may say
 # which object: "move the pot in the sink to the stove")
@@ -51,7 +52,8 @@ PLACING = frozenset("put puts place places set sets stick leave drop stand lay p
 DIRECTIONAL = frozenset("to into onto".split())
 EXISTENTIAL = re.compile(r"\b(?:there 's|there is|there are|theres|there (?:should|might|may|must|will|could|would) be|"
                          r"we keep|i keep|you keep|they keep|we store|you 'll find|you will find|you can find|"
-                         r"(?:someone|somebody|i|we|they) (?:left|stored|kept|hid|stashed|tucked))\b|"
+                         r"(?:someone|somebody|i|we|they) (?:left|stored|kept|hid|stashed|tucked)|"
+                         r"(?:has|have|had) (?:a|an|some|only|just|two|three|four))\b|"
                          r"^(?:in|inside|somewhere)\b")
 BARE = frozenset("the a an some then and also both all my your our its his her this that these those another one "
                  "of too plus two three four five 2 3 4 5 x2 x3 x4 little big small clean dirty".split())

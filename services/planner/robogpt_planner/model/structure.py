@@ -107,6 +107,7 @@ class _Reader:
         self.forward_container: str | None = None
         self.forward_dest: str | None = None
         self.stating = False  # the segment before was a statement about the room
+        self.slicing = False  # a segment so far said to slice something
 
     # --- one segment ---------------------------------------------------------------------------
 
@@ -120,11 +121,11 @@ class _Reader:
             self.context += [_Entity(t) for t in sorted(said.presliced)]
             self.stating = True
             return
-        if self.stating and said.present and _names_only(words, found):
-            self.env = merge(self.env, said)  # "no microwave, just the stove and a pot": still the statement
+        if self.stating and _names_only(words, found):  # "no microwave, just the stove and a pot",
+            self.env = merge(self.env, said)  # "the kitchen has a fridge and a table": still the statement
             return
-        self.stating = False
         statement = bool(EXISTENTIAL.search(" ".join(words)))
+        self.stating = statement
         ms = roles(words, found, statement)
         if re.search(r"\bopen\b", seg):  # "open the cabinet, grab the soap bottle": the source, named first
             opened = [m for m in ms if m.type in OPENABLE]
@@ -142,6 +143,11 @@ class _Reader:
                     and (m.role == "entity" or (light and m.role == "dest"))
                     and not (m.type in KNIVES and len(ms) > 1  # "cut an apple with a knife", "a knife and a slice"
                              and (sliced or any(x.type.endswith("Sliced") for x in ms)))]
+        if sliced:  # "pick up the knife. slice the bread": the knife was the tool
+            self.pending = [e for e in self.pending if e.type not in KNIVES]
+        self.slicing = self.slicing or sliced
+        if self.slicing and not treat and not any(m.role == "dest" for m in ms):  # "put the knife down" after
+            entities = [m for m in entities if m.type not in KNIVES]  # slicing (not "then wash the knife")
         held = carried(words, entities)
         if held is not None:  # "a plate with a ladle on it": one object in a movable receptacle
             entities = [held[1]]
@@ -155,6 +161,8 @@ class _Reader:
         instruments = {m.type for m in ms if m.role != "place" and any(m.type in INSTRUMENTS[t] for t in treat)}
         dests = [m.type for m in ms if m.role == "dest" and m.type not in instruments and m.type not in LAMPS
                  and m.type in onto.receptacle_accepts and not (light and onto.objects[m.type].pickupable)]
+        if statement and not entities:  # "the kitchen has a fridge": what the room holds, no goal
+            return
         if not entities and not dests and not treat:  # "CD: drawer", "desk after", "the coffee table is its spot"
             dests = [m.type for m in ms if m.type in onto.receptacle_accepts and m.type not in LAMPS
                      and (self.pending or not onto.objects[m.type].pickupable) and m.role != "source"]
