@@ -25,6 +25,7 @@ class _Loaded:
         self.model = model
         self.dim = int(model.get_embedding_dimension())
         self.pinned: dict[str, np.ndarray] = {}
+        self.vocabulary = frozenset(model.tokenizer.get_vocab())  # the tokenizer builds it anew per call
 
 
 def _set_threads(threads: int) -> None:
@@ -58,6 +59,7 @@ class SentenceEmbedder:
         self.cache_size = cache_size
         self.dim = 0
         self._model = None
+        self._vocabulary: frozenset[str] = frozenset()
         self._pinned: dict[str, np.ndarray] = {}
         self._lru: OrderedDict[str, np.ndarray] = OrderedDict()
         self._lock = threading.Lock()
@@ -84,6 +86,7 @@ class SentenceEmbedder:
         loaded = _load(self.model_path or default_model_path(), self.threads)
         self.dim = loaded.dim
         self._pinned = loaded.pinned
+        self._vocabulary = loaded.vocabulary
         self._model = loaded.model
 
     def is_word(self, word: str) -> bool:
@@ -91,7 +94,7 @@ class SentenceEmbedder:
         case): "baseball" is, "toliet" is not (it is cut into pieces)."""
         if self._model is None:
             raise RuntimeError("the embedding model is not loaded")
-        return word.lower() in self._model.tokenizer.vocab
+        return word.lower() in self._vocabulary
 
     def pin(self, texts: Sequence[str]) -> np.ndarray:
         """Embed and keep for the life of the process (the ontology phrases)."""
