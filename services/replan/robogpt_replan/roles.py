@@ -24,8 +24,9 @@ names the target: a BathtubBasin is a bathtub). Two ontology types whose names m
 are not substitutes: a Cup is no Pot (their names' cosine is 0.81), a Fork no Spoon (one spears,
 the other scoops), a PaperTowel no HandTowel.
 
-Every check is read from the ontology (ALFRED's object flags and receptacle rules), so a pot is
-never a fridge and a spoon never cuts, however close their embeddings are.
+Every check but the kind is read from the ontology (ALFRED's object flags and receptacle rules), the
+kind from Re-Plan's lexicon (data/types.yaml), so a pot is never a fridge and a spoon never cuts,
+however close their embeddings are.
 """
 
 from __future__ import annotations

@@ -127,12 +127,12 @@ class EmbeddingMatcher:
         name_offsets = np.cumsum([0] + [len(r) for r in name_rows[:-1]])
         names = np.maximum.reduceat(cosines(a, self._views[np.concatenate(name_rows)]).max(axis=0), name_offsets)
         kind_of = self.kind_of(phrase) if phrase is not None else None
+        heads = {kind_of, f"{kind_of}s", kind_of.removesuffix("s")} if kind_of else set()  # "car key": keys
         scored = []
         for i, c in enumerate(cands):
             s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
             if phrase is not None:
-                named = kind_of is not None and not self._one_word[c].isdisjoint((kind_of, f"{kind_of}s", kind_of.removesuffix("s")))
-                s = max(s, self.spelling(phrase, c), HEAD if named else 0.0)
+                s = max(s, self.spelling(phrase, c), HEAD if not self._one_word[c].isdisjoint(heads) else 0.0)
             scored.append((s, float(names[i]), query.pixels.get(c, 0), float(gloss[i]), c))
         # equal scores (two of one kind): the better-observed object first, then the closer name,
         # then the closer description
