@@ -219,12 +219,12 @@ def _settled(text: str, steps: list[str] | None, pred):
     from robogpt_shared.plan import adapt, expand_all, parse_environment
 
     from robogpt_planner.model.constrained_decode import NoValidPlan, alfred_like
-    from robogpt_planner.model.predictor import Prediction, one_sentence, without_courtesy
+    from robogpt_planner.model.predictor import Prediction, goal_text, one_sentence
     from robogpt_planner.model.structure import named_types, read_structure
 
     goals = None if steps else read_structure(text)
     failed = isinstance(pred, NoValidPlan)
-    several = not one_sentence(without_courtesy(text) or text)  # "Hi robot, could you ...? Thanks!" is one
+    several = not one_sentence(goal_text(text))  # "Hi robot, could you ...? Thanks!" is one
     if goals is not None and (failed or _structural(goals) or not alfred_like(pred) or several):
         return Prediction(goals, expand_all(goals), 0.0, getattr(pred, "seconds", 0.0))
     if failed:

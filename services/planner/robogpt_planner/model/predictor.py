@@ -30,6 +30,12 @@ def one_sentence(text: str) -> bool:
     return _SENTENCE_BREAK.search(text.strip()) is None
 
 
+def goal_text(text: str) -> str:
+    """The goal as the model reads it: "Hi robot, could you please ...? Thank you!" without the
+    courtesy (one sentence of what to do, as ALFRED's are), whitespace collapsed."""
+    return without_courtesy(text) or _clean(text)
+
+
 @dataclass(frozen=True)
 class Prediction(Decoded):
     seconds: float = 0.0
@@ -95,8 +101,7 @@ class RoboModel:
     @staticmethod
     def _inputs(goal: str, steps: Sequence[str] | None) -> tuple[str, list[str] | None, bool]:
         """The cleaned goal and steps, and whether the prior is fused (the goal is one sentence)."""
-        # "Hi robot, could you please ...? Thank you!" is one sentence of what to do, as ALFRED's are
-        goal = (without_courtesy(goal) or _clean(goal))[:MAX_CHARS]
+        goal = goal_text(goal)[:MAX_CHARS]
         steps = [_clean(s) for s in steps or () if _clean(s)] or None
         return goal, steps, one_sentence(goal)
 

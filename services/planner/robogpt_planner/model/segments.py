@@ -43,8 +43,8 @@ LOCATIVE = frozenset("sitting kept stored hiding hidden left lying".split())
 PASSIVE = LOCATIVE | frozenset("put placed set away been tucked stashed shoved".split())
 SEARCH = frozenset("look search check rummage".split())
 # verbs that take an object from where it is: "find the soap inside the cabinet", "take the cup on the table"
-FETCH = SEARCH | frozenset("find grab fetch retrieve remove pull collect dig take pick".split())
-FETCH |= frozenset("cut slice chop dice halve".split())  # "cut the bread on the table": where it lies
+# (and slicing verbs: "cut the bread on the table" is where it lies)
+FETCH = SEARCH | frozenset("find grab fetch retrieve remove pull collect dig take pick cut slice chop dice halve".split())
 STATIC = frozenset("in inside within".split())  # a place, not a direction
 # verbs whose "in / on C" is where the object goes (unlike move / take / bring, whose "in C" may say
 # which object: "move the pot in the sink to the stove")

@@ -139,15 +139,16 @@ class _Reader:
         treat = {t for t, rx in TREAT.items() if rx.search(seg)}
         sliced = bool(SLICE.search(seg))
         light = bool(LIGHT.search(seg)) or (bool(lamps) and bool(re.search(r"\b(?:under|by|beneath)\b", seg)))
-        entities = [m for m in ms if m.type not in LAMPS and onto.objects[m.type].pickupable
-                    and (m.role == "entity" or (light and m.role == "dest"))
-                    and not (m.type in KNIVES and len(ms) > 1  # "cut an apple with a knife", "a knife and a slice"
-                             and (sliced or any(x.type.endswith("Sliced") for x in ms)))]
         if sliced:  # "pick up the knife. slice the bread": the knife was the tool
             self.pending = [e for e in self.pending if e.type not in KNIVES]
         self.slicing = self.slicing or sliced
-        if self.slicing and not treat and not any(m.role == "dest" for m in ms):  # "put the knife down" after
-            entities = [m for m in entities if m.type not in KNIVES]  # slicing (not "then wash the knife")
+        # the knife is the tool: "cut an apple with a knife", "a knife and a slice", and "put the knife
+        # down" after slicing (not "then wash the knife", nor a knife put somewhere)
+        tool = (len(ms) > 1 and (sliced or any(x.type.endswith("Sliced") for x in ms))) or (
+            self.slicing and not treat and not any(m.role == "dest" for m in ms))
+        entities = [m for m in ms if m.type not in LAMPS and onto.objects[m.type].pickupable
+                    and (m.role == "entity" or (light and m.role == "dest"))
+                    and not (tool and m.type in KNIVES)]
         held = carried(words, entities)
         if held is not None:  # "a plate with a ladle on it": one object in a movable receptacle
             entities = [held[1]]

@@ -128,26 +128,27 @@ class EmbeddingMatcher:
         names = np.maximum.reduceat(cosines(a, self._views[np.concatenate(name_rows)]).max(axis=0), name_offsets)
         kind_of = self.kind_of(phrase) if phrase is not None else None
         heads = {kind_of, f"{kind_of}s", kind_of.removesuffix("s")} if kind_of else set()  # "car key": keys
+        known = phrase is not None and all(self.embedder.is_word(w) for w in phrase.split())
         scored = []
         for i, c in enumerate(cands):
             s = 1.0 if c == query.target_type else min(1.0, round(float(best[i]), 4))
             if phrase is not None:
-                s = max(s, self.spelling(phrase, c), HEAD if not self._one_word[c].isdisjoint(heads) else 0.0)
+                s = max(s, self.spelling(phrase, c, known), HEAD if not self._one_word[c].isdisjoint(heads) else 0.0)
             scored.append((s, float(names[i]), query.pixels.get(c, 0), float(gloss[i]), c))
         # equal scores (two of one kind): the better-observed object first, then the closer name,
         # then the closer description
         scored.sort(key=lambda t: (-t[0], -t[2], -t[1], -t[3], t[4]))
         return [(c, s) for s, _, _, _, c in scored]
 
-    def spelling(self, phrase: str, candidate: str) -> float:
+    def spelling(self, phrase: str, candidate: str, known: bool) -> float:
         """How closely `phrase` is spelled like one of the candidate's names: the best
         difflib ratio when it is at least SPELLING (a typo: "toliet", "micowave"), else 0. A
         sentence embedding reads a misspelt word as another word; the letters do not. A phrase of
-        words the model knows whole is no typo: "baseball" is not "basketball" (0.89)."""
+        words the model knows whole (`known`) is no typo: "baseball" is not "basketball" (0.89)."""
         joined = phrase.replace(" ", "").replace("-", "")
         if any(joined == name.replace(" ", "") for name in self.lexicon[candidate].names):
             return 1.0  # spaced apart or run together: "night stand", "trashcan"
-        if all(self.embedder.is_word(w) for w in phrase.split()):
+        if known:
             return 0.0
         best = max(SequenceMatcher(None, phrase, name).ratio() for name in self.lexicon[candidate].names)
         return round(best, 4) if best >= SPELLING else 0.0
